@@ -72,9 +72,11 @@ def _as_ring(value: Any, what: str) -> np.ndarray:
 def _polygon_from_vertices(v: np.ndarray, what: str) -> Polygon:
     ring = LinearRing(v)
     poly = Polygon(ring)
-    if poly.area <= 0.0 or not math.isfinite(poly.area):
+    d = v - v[0]
+    scale = float(np.abs(d).max()) ** 2
+    if np.abs(d[:, 0, None] * d[None, :, 1] - d[:, 1, None] * d[None, :, 0]).max() <= 1e-14 * scale:
         raise ScenarioError(f"{what} has zero area (its vertices are collinear)")
-    if not ring.is_simple or not poly.is_valid:
+    if not ring.is_simple or not poly.is_valid or poly.area <= 0.0:
         reason = explain_validity(poly) if not poly.is_valid else "its boundary crosses itself"
         raise ScenarioError(f"{what} is not a simple polygon: self-intersecting ring ({reason})")
     return poly

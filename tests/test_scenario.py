@@ -1,0 +1,183 @@
+"""Scenario: validation messages, the file format, built-in maps, inflation."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from pymoo_hmobbpso import Scenario, ScenarioError
+
+SQUARE = [(40, 40), (60, 40), (60, 60), (40, 60)]
+
+
+def make(**kw):
+    args = dict(start=(10, 50), target=(90, 50), obstacles=[SQUARE])
+    args.update(kw)
+    return Scenario(**args)
+
+
+def test_attributes_keep_the_input():
+    sc = make(name="sq", robot_radius=0.0)
+    assert sc.name == "sq"
+    assert sc.bounds == (0.0, 0.0, 100.0, 100.0)
+    assert np.array_equal(sc.start, [10, 50]) and np.array_equal(sc.target, [90, 50])
+    assert len(sc.obstacles) == 1 and np.array_equal(sc.obstacles[0], np.array(SQUARE, float))
+    # clockwise input and an explicit closing vertex are accepted and kept as given
+    cw = [(40, 40), (40, 60), (60, 60), (60, 40), (40, 40)]
+    sc2 = make(obstacles=[cw])
+    assert np.array_equal(sc2.obstacles[0], np.array(cw[:-1], float))
+    assert sc2.effective_polygons[0].equals(sc.effective_polygons[0])
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(obstacles=[[(0, 0), (1, 1)]]), r"obstacle 0 has 2 distinct vertices"),
+        (dict(obstacles=[SQUARE, [(1, 1), (2, 2), (3, 3)]]), r"obstacle 1 has zero area"),
+        (dict(obstacles=[[(20, 20), (30, 30), (30, 20), (20, 30)]]),
+         r"obstacle 0 is not a simple polygon: self-intersecting"),
+        (dict(obstacles=[[(20, 20), (float("nan"), 30), (30, 20)]]),
+         r"obstacle 0 has a non-finite coordinate"),
+        (dict(obstacles=[[(20, 20), (math.inf, 30), (30, 20)]]),
+         r"obstacle 0 has a non-finite coordinate"),
+        (dict(start=(float("nan"), 3)), r"start has a non-finite coordinate"),
+        (dict(start=(-1, 50)), r"start \(-1.0, 50.0\) is outside the workspace bounds"),
+        (dict(target=(90, 101)), r"target \(90.0, 101.0\) is outside the workspace bounds"),
+        (dict(start=(50, 50)), r"start \(50.0, 50.0\) is inside obstacle 0"),
+        (dict(target=(60, 50)), r"target \(60.0, 50.0\) is on the boundary of obstacle 0"),
+        (dict(start=(30, 30), target=(30, 30)), r"start and target are the same point"),
+        (dict(obstacles=[SQUARE, [(120, 120), (130, 120), (130, 130)]]),
+         r"obstacle 1 lies entirely outside the workspace bounds"),
+        (dict(bounds=(0, 0, -1, 100)), r"xmin < xmax"),
+        (dict(bounds=(0, 0, 100)), r"bounds must be \(xmin, ymin, xmax, ymax\)"),
+        (dict(robot_radius=-1), r"robot_radius must be finite and >= 0"),
+        (dict(robot_radius=float("nan")), r"robot_radius must be finite and >= 0"),
+        (dict(start=(1, 2, 3)), r"start must be a pair of numbers"),
+        (dict(obstacles=[[1, 2, 3]]), r"obstacle 0 must be a list of \(x, y\) vertices"),
+        (dict(obstacles="square"), r"obstacles must be a list of polygons"),
+        (dict(start=(39, 50), robot_radius=2.0),
+         r"start \(39.0, 50.0\) is inside obstacle 0 \(inflated by the robot radius\)"),
+    ],
+)
+def test_bad_input_names_the_item(kwargs, message):
+    with pytest.raises(ScenarioError, match=message):
+        make(**kwargs)
+
+
+def test_scenario_error_is_a_value_error():
+    assert issubclass(ScenarioError, ValueError)
+
+
+def test_round_trip_file(tmp_path):
+    sc = make(name="rt", robot_radius=1.5,
+              obstacles=[SQUARE, [(10, 10), (30, 10), (30, 30), (20, 15), (10, 30)]])
+    p = sc.to_file(tmp_path / "rt.json")
+    back = Scenario.from_file(p)
+    assert back == sc
+    assert back.to_file(tmp_path / "rt2.json").read_text() == p.read_text()
+
+
+def test_file_name_defaults_to_stem(tmp_path):
+    d = make().to_dict()
+    d.pop("name", None)
+    (tmp_path / "my-map.json").write_text(json.dumps(d))
+    assert Scenario.from_file(tmp_path / "my-map.json").name == "my-map"
+
+
+@pytest.mark.parametrize(
+    "mutate, message",
+    [
+        (lambda d: d.pop("start"), r"missing key 'start'"),
+        (lambda d: d.pop("obstacles"), r"missing key 'obstacles'"),
+        (lambda d: d.update(obstacles={"a": 1}), r"'obstacles' must be a list"),
+        (lambda d: d.update(start="here"), r"'start' must be \[x, y\] numbers"),
+        (lambda d: d.update(obstacles=[[[1, 2], [3, "x"], [5, 6]]]),
+         r"obstacle 0 vertex 1 must be \[x, y\] numbers"),
+        (lambda d: d.update(obstacles=[{"points": []}]), r"obstacle 0 has no 'vertices' key"),
+        (lambda d: d.update(bounds=[0, 0, 100]), r"'bounds' must be \[xmin, ymin, xmax, ymax\]"),
+        (lambda d: d.update(robot_radius="big"), r"'robot_radius' must be a number"),
+        (lambda d: d.update(start=[50, 50]), r"start \(50.0, 50.0\) is inside obstacle 0"),
+    ],
+)
+def test_malformed_files(tmp_path, mutate, message):
+    d = make().to_dict()
+    mutate(d)
+    p = tmp_path / "bad.json"
+    p.write_text(json.dumps(d))
+    with pytest.raises(ScenarioError, match=message) as exc:
+        Scenario.from_file(p)
+    assert "bad.json" in str(exc.value)  # the message names the file
+
+
+def test_unreadable_and_invalid_json(tmp_path):
+    with pytest.raises(ScenarioError, match=r"cannot read scenario file"):
+        Scenario.from_file(tmp_path / "missing.json")
+    p = tmp_path / "broken.json"
+    p.write_text("{ not json")
+    with pytest.raises(ScenarioError, match=r"not valid JSON"):
+        Scenario.from_file(p)
+    p.write_text("[1, 2]")
+    with pytest.raises(ScenarioError, match=r"top level must be a JSON object"):
+        Scenario.from_file(p)
+
+
+def test_obstacles_as_objects_in_files(tmp_path):
+    d = make().to_dict()
+    d["obstacles"] = [{"vertices": d["obstacles"][0], "label": "box"}]
+    p = tmp_path / "obj.json"
+    p.write_text(json.dumps(d))
+    back = Scenario.from_file(p)
+    assert np.array_equal(back.obstacles[0], make().obstacles[0])
+
+
+def test_unknown_builtin_lists_known_names():
+    names = Scenario.builtin_names()
+    assert "paper-exp1" in names and "paper-exp2" in names
+    with pytest.raises(ScenarioError,
+                       match=r"unknown built-in scenario 'nope'; known: .*paper-exp1"):
+        Scenario.builtin("nope")
+
+
+@pytest.mark.parametrize("name", Scenario.builtin_names())
+def test_every_builtin_loads(name):
+    sc = Scenario.builtin(name)
+    assert sc.name == name and sc.n_obstacles > 0
+
+
+def test_paper_endpoints():
+    e1, e2 = Scenario.builtin("paper-exp1"), Scenario.builtin("paper-exp2")
+    assert e1.start.tolist() == [10.311, 68.857] and e1.target.tolist() == [90.593, 29.846]
+    assert e2.start.tolist() == [10.155, 59.883] and e2.target.tolist() == [90.437, 59.883]
+    assert e1.n_obstacles == 12 and e2.n_obstacles == 12
+    assert e1.bounds == e2.bounds == (0.0, 0.0, 100.0, 100.0)
+
+
+def test_robot_radius_inflates_obstacles():
+    sc = make(robot_radius=2.0)
+    poly = sc.effective_polygons[0]
+    assert poly.area == pytest.approx(20 * 20 + 4 * 20 * 2 + math.pi * 4, rel=1e-3)
+    assert sc.polygons[0].area == pytest.approx(400.0)
+
+
+def test_inflation_that_closes_a_pocket_fills_it():
+    # a box with a 10x10 cavity whose 1-unit mouth closes when inflated by 1
+    c = [(20, 20), (40, 20), (40, 29.5), (35, 29.5), (35, 25), (25, 25), (25, 35), (35, 35),
+         (35, 30.5), (40, 30.5), (40, 40), (20, 40)]
+    sc = make(start=(10, 80), target=(90, 80), obstacles=[c], robot_radius=1.0)
+    assert len(sc.polygons[0].buffer(1.0).interiors) == 1  # shapely leaves a hole
+    eff = sc.effective_polygons[0]
+    assert len(eff.interiors) == 0 and eff.contains(shapely.Point(30, 30))
+    assert shapely.union_all(sc.parts.polygons()).equals_exact(eff, 1e-6) or (
+        shapely.union_all(sc.parts.polygons()).symmetric_difference(eff).area < 1e-6)
+
+
+def test_load_accepts_names_and_paths(tmp_path):
+    assert Scenario.load("paper-exp1").name == "paper-exp1"
+    p = make(name="x").to_file(tmp_path / "x.json")
+    assert Scenario.load(str(p)) == make(name="x")
+    with pytest.raises(ScenarioError, match="neither a built-in scenario nor a file"):
+        Scenario.load("no-such-map")
