@@ -1,17 +1,21 @@
 """Pareto domination, the paper's constrained domination with variable objectives, and crowding.
 
 Everything here works on plain arrays and knows nothing of pymoo populations, so the
-archives, the personal-best update and the tests share one implementation. The sets the
-swarm compares are small (an archive of ~10 plus a swarm of ~50), so the all-pairs
-comparisons below are done by numpy broadcasting rather than by a sorting algorithm.
+archives, the personal-best update and the tests share one implementation.
 
-Shapes: ``F`` is (n, n_obj); ``cv`` is (n,), the constraint degree (pymoo's CV), 0 iff
-feasible.
+The archive kernels (distinct rows, non-domination, crowding, iterative truncation) are
+compiled with numba (cached on disk): an archive update compares ~60 points and removes up
+to ~50 of them one at a time, each removal recomputing the crowding distances, which costs
+one or two microseconds compiled and a hundred times more as numpy calls.
+
+Shapes: ``F`` is (n, k) (k objectives, or objectives + constraint degree); ``cv`` is (n,),
+the constraint degree (pymoo's CV), 0 iff feasible.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 __all__ = [
     "dominates",
@@ -19,6 +23,7 @@ __all__ = [
     "non_dominated",
     "unique_rows",
     "crowding_distance",
+    "truncate_by_crowding",
 ]
 
 
@@ -47,34 +52,28 @@ def constrained_relation(
     """
     Fa = np.atleast_2d(np.asarray(Fa, dtype=float))
     Fb = np.atleast_2d(np.asarray(Fb, dtype=float))
-    cva = np.asarray(cva, dtype=float).reshape(-1)
-    cvb = np.asarray(cvb, dtype=float).reshape(-1)
+    cva = np.maximum(np.asarray(cva, dtype=float).reshape(-1), 0.0)
+    cvb = np.maximum(np.asarray(cvb, dtype=float).reshape(-1), 0.0)
     feas_a, feas_b = cva <= 0.0, cvb <= 0.0
 
-    # the infeasible comparison uses the constraint degree as one more objective
+    # for two infeasible points the constraint degree is one more objective; for two
+    # feasible points it is 0 in both and changes nothing
     Ga = np.column_stack([Fa, cva])
     Gb = np.column_stack([Fb, cvb])
-    both_feas = feas_a & feas_b
-    a_wins = np.where(both_feas, dominates(Fa, Fb), dominates(Ga, Gb))
-    b_wins = np.where(both_feas, dominates(Fb, Fa), dominates(Gb, Ga))
-
-    rel = a_wins.astype(int) - b_wins.astype(int)
+    rel = dominates(Ga, Gb).astype(int) - dominates(Gb, Ga).astype(int)
     mixed = feas_a != feas_b
     rel[mixed] = np.where(feas_a[mixed], 1, -1)
     return rel
 
 
 def non_dominated(F: np.ndarray) -> np.ndarray:
-    """Boolean mask (n,) of the rows of ``F`` (n, n_obj) that no other row Pareto-dominates.
+    """Boolean mask (n,) of the rows of ``F`` (n, k) that no other row Pareto-dominates.
 
     Duplicated rows do not dominate each other, so all copies are kept; use
     :func:`unique_rows` first where copies are unwanted.
     """
-    F = np.asarray(F, dtype=float)
-    if len(F) == 0:
-        return np.zeros(0, dtype=bool)
-    dom = dominates(F[:, None, :], F[None, :, :])  # dom[i, j]: i dominates j
-    return ~dom.any(axis=0)
+    F = np.ascontiguousarray(F, dtype=float)
+    return _non_dominated(F, np.ones(len(F), dtype=np.bool_))
 
 
 def unique_rows(F: np.ndarray) -> np.ndarray:
@@ -83,37 +82,138 @@ def unique_rows(F: np.ndarray) -> np.ndarray:
     The archives call this before the domination filter, so a solution that is already a
     member (the bare-bones update often re-samples a personal best exactly) is not added twice.
     """
-    F = np.asarray(F, dtype=float)
-    if len(F) == 0:
-        return np.zeros(0, dtype=bool)
-    _, first = np.unique(F, axis=0, return_index=True)
-    keep = np.zeros(len(F), dtype=bool)
-    keep[first] = True
-    return keep
+    return _unique_rows(np.ascontiguousarray(F, dtype=float))
 
 
 def crowding_distance(F: np.ndarray) -> np.ndarray:
-    """NSGA-II crowding distance of each row of ``F`` (n, n_obj), as a float array (n,).
+    """NSGA-II crowding distance of each row of ``F`` (n, k), as a float array (n,).
 
     Each objective is normalised by its range in ``F``; the two extremes of every objective
     with a non-zero range get ``inf`` (so truncation keeps them), objectives with zero range
-    contribute nothing. With two or fewer rows every row is an extreme (``inf``).
+    contribute nothing. With two or fewer rows every row is an extreme (``inf``). Among equal
+    values the earlier row comes first (stable order).
     """
-    F = np.asarray(F, dtype=float)
-    n, m = F.shape
-    if n <= 2:
-        return np.full(n, np.inf)
+    F = np.ascontiguousarray(F, dtype=float)
+    n = len(F)
+    order = _stable_orders(F)
+    return _crowding(F, order, np.ones(n, dtype=np.bool_))
 
-    order = np.argsort(F, axis=0, kind="stable")
-    Fs = np.take_along_axis(F, order, axis=0)
-    span = Fs[-1] - Fs[0]
-    flat = span <= 0.0
 
-    gaps = np.empty((n, m))
-    gaps[1:-1] = (Fs[2:] - Fs[:-2]) / np.where(flat, 1.0, span)
-    gaps[[0, -1]] = np.inf
-    gaps[:, flat] = 0.0
+def truncate_by_crowding(
+    F: np.ndarray, n_keep: int, random_state: np.random.Generator
+) -> np.ndarray:
+    """Indices (sorted) of the rows of ``F`` that survive iterative crowding truncation.
 
-    per_obj = np.empty((n, m))
-    np.put_along_axis(per_obj, order, gaps, axis=0)
-    return per_obj.sum(axis=1)
+    One row is removed at a time, the one of smallest crowding distance, and the distances
+    are recomputed after each removal (a one-shot cut would empty sparse regions next to a
+    dense one); extremes have infinite distance and stay while finite ones remain. Ties for
+    the smallest distance are broken by random keys drawn from ``random_state`` (drawn only
+    when something has to go).
+    """
+    F = np.ascontiguousarray(F, dtype=float)
+    n = len(F)
+    if n <= n_keep:
+        return np.arange(n)
+    keys = random_state.random(n)
+    alive = _truncate(F, _stable_orders(F), int(n_keep), keys)
+    return np.flatnonzero(alive)
+
+
+def _stable_orders(F: np.ndarray) -> np.ndarray:
+    """(k, n) C-contiguous: row j sorts the points by objective j (stable)."""
+    return np.ascontiguousarray(np.argsort(F, axis=0, kind="stable").T)
+
+
+# ---------------------------------------------------------------------- compiled kernels
+@njit(cache=True, nogil=True)
+def _unique_rows(F):  # pragma: no cover - compiled
+    n, k = F.shape
+    keep = np.ones(n, dtype=np.bool_)
+    for i in range(n):
+        for j in range(i):
+            if keep[j]:
+                same = True
+                for d in range(k):
+                    if F[i, d] != F[j, d]:
+                        same = False
+                        break
+                if same:
+                    keep[i] = False
+                    break
+    return keep
+
+
+@njit(cache=True, nogil=True)
+def _non_dominated(F, candidate):  # pragma: no cover - compiled
+    """Among rows with candidate[i], those no other candidate dominates."""
+    n, k = F.shape
+    out = candidate.copy()
+    for i in range(n):
+        if not candidate[i]:
+            continue
+        for j in range(n):
+            if j == i or not candidate[j]:
+                continue
+            no_worse = True
+            better = False
+            for d in range(k):
+                if F[j, d] > F[i, d]:
+                    no_worse = False
+                    break
+                if F[j, d] < F[i, d]:
+                    better = True
+            if no_worse and better:
+                out[i] = False
+                break
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _crowding(F, order, alive):  # pragma: no cover - compiled
+    """Crowding distance of the alive rows (others: nan); order is (k, n) per-objective sort."""
+    n, k = F.shape
+    cd = np.full(n, np.nan)
+    m = 0
+    for i in range(n):
+        if alive[i]:
+            cd[i] = 0.0
+            m += 1
+    if m <= 2:
+        for i in range(n):
+            if alive[i]:
+                cd[i] = np.inf
+        return cd
+    buf = np.empty(m, dtype=np.int64)
+    for d in range(k):
+        c = 0
+        for t in range(n):
+            i = order[d, t]
+            if alive[i]:
+                buf[c] = i
+                c += 1
+        span = F[buf[m - 1], d] - F[buf[0], d]
+        if span <= 0.0:
+            continue
+        cd[buf[0]] = np.inf
+        cd[buf[m - 1]] = np.inf
+        for t in range(1, m - 1):
+            cd[buf[t]] += (F[buf[t + 1], d] - F[buf[t - 1], d]) / span
+    return cd
+
+
+@njit(cache=True, nogil=True)
+def _truncate(F, order, n_keep, keys):  # pragma: no cover - compiled
+    n = F.shape[0]
+    alive = np.ones(n, dtype=np.bool_)
+    n_alive = n
+    while n_alive > n_keep:
+        cd = _crowding(F, order, alive)
+        worst = -1
+        for i in range(n):
+            if not alive[i]:
+                continue
+            if worst < 0 or cd[i] < cd[worst] or (cd[i] == cd[worst] and keys[i] < keys[worst]):
+                worst = i
+        alive[worst] = False
+        n_alive -= 1
+    return alive
