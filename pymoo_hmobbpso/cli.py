@@ -1,0 +1,602 @@
+"""The ``hmobbpso`` command line (also ``python -m pymoo_hmobbpso``).
+
+Subcommands: ``demo``, ``scenarios``, ``show``, ``run``, ``gui``, and ``study`` / ``report``
+(registered by :mod:`pymoo_hmobbpso.study`). Bad input ends with one line on stderr and a
+non-zero exit code, Ctrl-C with code 130. ``HMOBBPSO_DEBUG=1`` shows the traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import math
+import os
+import shutil
+import sys
+import time
+import warnings
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import IO, Any, NoReturn
+
+import numpy as np
+
+from pymoo_hmobbpso import __version__
+from pymoo_hmobbpso.scenario import Scenario, ScenarioError
+
+__all__ = ["main", "build_parser", "CLIError", "front_table", "front_json", "front_geojson",
+           "optimise", "Progress", "EXIT_INTERRUPTED"]
+
+#: Exit code after Ctrl-C (128 + SIGINT), as shells report it.
+EXIT_INTERRUPTED = 130
+#: Exit code for bad input (argparse's convention).
+EXIT_USAGE = 2
+#: Exit code of a run that found no collision-free path.
+EXIT_NO_PATH = 3
+
+ALGORITHM_CHOICES = ("hmobbpso", "mocpso", "molpso", "moltpso", "nsga2")
+VARIANT_CHOICES = ("rand/1", "rand/2", "current-to-best/1")
+
+
+class CLIError(Exception):
+    """An error the user can fix; printed as one line, exit code ``code``."""
+
+    def __init__(self, message: str, code: int = 1) -> None:
+        super().__init__(message)
+        self.code = code
+
+
+# ---------------------------------------------------------------------- argument types
+def _int_at_least(minimum: int) -> Callable[[str], int]:
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}, got {text!r}")
+        return value
+
+    parse.__name__ = f"integer >= {minimum}"
+    return parse
+
+
+def _float_in(low: float, high: float = math.inf, low_open: bool = False,
+              high_open: bool = False) -> Callable[[str], float]:
+    lo, hi = ("(" if low_open else "["), (")" if high_open or math.isinf(high) else "]")
+    interval = f"{lo}{low:g}, {'inf' if math.isinf(high) else f'{high:g}'}{hi}"
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        ok = math.isfinite(value)
+        ok = ok and (value > low if low_open else value >= low)
+        ok = ok and (value < high if high_open else value <= high)
+        if not ok:
+            raise argparse.ArgumentTypeError(f"must be a number in {interval}, got {text!r}")
+        return value
+
+    parse.__name__ = f"number in {interval}"
+    return parse
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose errors are one line: what is wrong and where to look."""
+
+    def error(self, message: str) -> NoReturn:
+        message = " ".join(message.split())
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+# ---------------------------------------------------------------------- progress
+class Progress:
+    """A pymoo callback drawing a one-line progress bar (a line per 10 % when not a TTY).
+
+    Shows generation, evaluations, the size of the current front and the elapsed time.
+    """
+
+    def __init__(self, n_gen: int, label: str = "", stream: IO[str] | None = None,
+                 width: int = 28) -> None:
+        self.n_gen = max(int(n_gen), 1)
+        self.label = label
+        self.stream = stream if stream is not None else sys.stderr
+        self.width = width
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.start = time.perf_counter()
+        self._next_report = 0
+        self.is_initialized = False
+
+    # pymoo's minimize calls ``callback(algorithm)`` after every generation
+    def __call__(self, algorithm: Any) -> None:
+        gen = int(algorithm.n_gen or 0)
+        front = _front_size(algorithm)
+        done = min(gen / self.n_gen, 1.0)
+        elapsed = time.perf_counter() - self.start
+        filled = int(round(done * self.width))
+        bar = "#" * filled + "-" * (self.width - filled)
+        text = (f"{self.label} [{bar}] {gen:>{len(str(self.n_gen))}}/{self.n_gen} gen  "
+                f"{algorithm.evaluator.n_eval:>6} evals  front {front:>3}  {elapsed:6.1f} s")
+        if self.tty:
+            self.stream.write("\r" + text)
+            if gen >= self.n_gen:
+                self.stream.write("\n")
+        elif gen >= self._next_report or gen >= self.n_gen:
+            self.stream.write(text + "\n")
+            self._next_report = gen + max(self.n_gen // 10, 1)
+        self.stream.flush()
+
+    def close(self) -> None:
+        """End the bar's line (after an interrupted run)."""
+        if self.tty:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _front_size(algorithm: Any) -> int:
+    opt = getattr(algorithm, "opt", None)
+    if opt is None or len(opt) == 0:
+        return 0
+    feas = opt.get("feas")
+    return int(np.sum(feas)) if feas is not None else len(opt)
+
+
+# ---------------------------------------------------------------------- optimisation
+def make_algorithm(name: str, variant: str | None = None, F: float = 0.5,
+                   pop_size: int = 50) -> Any:
+    """An algorithm by registry name (see :func:`pymoo_hmobbpso.registry.make_algorithm`)."""
+    from pymoo_hmobbpso.registry import make_algorithm as registry_make
+
+    return registry_make(name, variant=variant, F=F, pop_size=pop_size)
+
+
+def optimise(problem: Any, algorithm: str = "hmobbpso", variant: str | None = None,
+             F: float = 0.5, pop_size: int = 50, n_gen: int = 200, seed: int = 1,
+             callback: Any = None) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Run one optimisation; the collision-free front sorted by length as ``(X, F)``.
+
+    Returns ``(None, None)`` when no collision-free path was found. Duplicate solutions
+    (NSGA-II may keep several copies) are dropped.
+    """
+    from pymoo.optimize import minimize
+
+    algo = make_algorithm(algorithm, variant=variant, F=F, pop_size=pop_size)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # an empty front is reported by the caller
+        extra = {} if callback is None else {"callback": callback}
+        res = minimize(problem, algo, ("n_gen", n_gen), seed=seed, verbose=False, **extra)
+    if res.X is None or res.F is None or len(np.atleast_2d(res.F)) == 0:
+        return None, None
+    X = np.atleast_2d(np.asarray(res.X, dtype=float))
+    F_ = np.atleast_2d(np.asarray(res.F, dtype=float))
+    _, keep = np.unique(np.round(X, 12), axis=0, return_index=True)
+    keep = np.sort(keep)
+    X, F_ = X[keep], F_[keep]
+    order = np.lexsort(F_.T[::-1])  # by length, then smoothness, then safety
+    return X[order], F_[order]
+
+
+# ---------------------------------------------------------------------- output formats
+def _clearance(safety: np.ndarray, alpha: float) -> np.ndarray:
+    with np.errstate(divide="ignore"):
+        return -np.log(safety) / alpha
+
+
+def front_table(F: np.ndarray, alpha: float = 1.0) -> str:
+    """The front as a text table: one row per path, length, smoothness (°), safety, clearance."""
+    F = np.atleast_2d(F)
+    d = _clearance(F[:, 2], alpha)
+    rows = [f"{'path':>4}  {'length':>9}  {'smoothness (°)':>14}  {'safety':>10}  "
+            f"{'clearance':>9}"]
+    for k, (f, dk) in enumerate(zip(F, d, strict=True)):
+        rows.append(f"{k:>4}  {f[0]:>9.3f}  {f[1]:>14.2f}  {f[2]:>10.3e}  {dk:>9.3f}")
+    return "\n".join(rows)
+
+
+def front_json(problem: Any, X: np.ndarray, F: np.ndarray,
+               settings: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The front as a JSON-ready dict: scenario, settings and, per path, its waypoints and
+    objectives (format ``pymoo-hmobbpso-front``, documented in ``docs/cli.md``)."""
+    from pymoo_hmobbpso.problem import OBJECTIVES
+
+    W = problem.waypoints(np.atleast_2d(X))
+    d = _clearance(F[:, 2], problem.alpha)
+    return {
+        "format": "pymoo-hmobbpso-front",
+        "version": 1,
+        "scenario": problem.scenario.to_dict(),
+        "settings": {"n_lines": problem.n_lines, "alpha": problem.alpha, **(settings or {})},
+        "objectives": list(OBJECTIVES),
+        "paths": [
+            {
+                "index": k,
+                "x": [float(v) for v in X[k]],
+                "waypoints": W[k].tolist(),
+                "objectives": {o: float(F[k, j]) for j, o in enumerate(OBJECTIVES)},
+                "clearance": float(d[k]),
+            }
+            for k in range(len(X))
+        ],
+    }
+
+
+def front_geojson(problem: Any, X: np.ndarray, F: np.ndarray,
+                  properties: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The front as a GeoJSON FeatureCollection: one LineString per path (the workspace's
+    x, y as coordinates) with its objectives as properties."""
+    from pymoo_hmobbpso.problem import OBJECTIVES
+
+    W = problem.waypoints(np.atleast_2d(X))
+    d = _clearance(F[:, 2], problem.alpha)
+    features = []
+    for k in range(len(X)):
+        props = {"index": k, **{o: float(F[k, j]) for j, o in enumerate(OBJECTIVES)},
+                 "clearance": float(d[k]), **(properties or {})}
+        features.append({
+            "type": "Feature",
+            "id": k,
+            "geometry": {"type": "LineString", "coordinates": W[k].tolist()},
+            "properties": props,
+        })
+    return {"type": "FeatureCollection", "features": features}
+
+
+def _plural(n: int, noun: str) -> str:
+    return f"{n} {noun}" + ("" if n == 1 else "s")
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    path.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
+
+
+def _save(fig: Any, path: Path, dpi: int = 130) -> None:
+    try:
+        fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    except ValueError as exc:  # unknown extension
+        raise CLIError(f"cannot write {str(path)!r}: {exc}") from None
+
+
+def _display_name(algorithm: str, variant: str | None) -> str:
+    from pymoo_hmobbpso.registry import DISPLAY_NAMES, uses_variant
+
+    name = DISPLAY_NAMES.get(algorithm, algorithm)
+    if uses_variant(algorithm):
+        name += f" ({variant or 'rand/1'})"
+    return name
+
+
+def _write_outputs(problem: Any, X: np.ndarray, F: np.ndarray, out: Path, title: str,
+                   settings: dict[str, Any]) -> list[Path]:
+    from matplotlib.figure import Figure
+
+    from pymoo_hmobbpso.plotting import plot_front, plot_paths
+
+    written = []
+    fig = Figure(figsize=(7.5, 6.5))
+    ax = fig.add_subplot()
+    plot_paths(problem, X, F, color_by="length", ax=ax,
+               title=f"{title}: {_plural(len(X), 'collision-free path')}")
+    written.append(out / "paths.png")
+    _save(fig, written[-1])
+
+    fig = Figure(figsize=(7.5, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    plot_front(F, ax=ax, title=f"{title}: Pareto front")
+    ax.set_box_aspect(None, zoom=0.88)
+    written.append(out / "front.png")
+    _save(fig, written[-1])
+
+    written.append(out / "front.json")
+    _write_json(written[-1], front_json(problem, X, F, settings))
+    props = {"scenario": problem.scenario.name, "algorithm": settings.get("algorithm")}
+    written.append(out / "front.geojson")
+    _write_json(written[-1], front_geojson(problem, X, F, props))
+    return written
+
+
+def _prepare_out(out: str) -> Path:
+    path = Path(out)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CLIError(f"cannot create output folder {out!r}: {exc.strerror}") from None
+    if not os.access(path, os.W_OK):
+        raise CLIError(f"output folder {out!r} is not writable")
+    return path
+
+
+def _load_scenario(spec: str, robot_radius: float | None = None) -> Scenario:
+    scenario = Scenario.load(spec)
+    if robot_radius is not None and robot_radius != scenario.robot_radius:
+        scenario = scenario.with_radius(robot_radius)
+    return scenario
+
+
+def _problem(scenario: Scenario, n_lines: int, alpha: float) -> Any:
+    from pymoo_hmobbpso.problem import PathPlanning
+
+    return PathPlanning(scenario, n_lines=n_lines, alpha=alpha)
+
+
+def _run_and_report(scenario: Scenario, algorithm: str, variant: str | None, F: float,
+                    n_gen: int, pop_size: int, seed: int, n_lines: int, alpha: float,
+                    out: str, quiet: bool = False) -> int:
+    from pymoo_hmobbpso.registry import check_algorithm, uses_variant
+
+    algorithm = check_algorithm(algorithm)
+    if variant is not None and not uses_variant(algorithm):
+        raise CLIError(f"--variant applies to the swarms only; {algorithm} takes no DE variant",
+                       EXIT_USAGE)
+    outdir = _prepare_out(out)
+    problem = _problem(scenario, n_lines, alpha)
+    title = f"{_display_name(algorithm, variant)} on {scenario.name or 'scenario'}"
+    progress = None if quiet else Progress(n_gen, label=title)
+    try:
+        X, Fv = optimise(problem, algorithm, variant, F, pop_size, n_gen, seed, progress)
+    except KeyboardInterrupt:
+        if progress is not None:
+            progress.close()
+        raise
+    if X is None:
+        raise CLIError(
+            f"no collision-free path found in {n_gen} generations on "
+            f"{scenario.name or 'the scenario'}; try more generations (--n-gen) or a larger "
+            f"swarm (--pop-size)", EXIT_NO_PATH)
+    settings = {"algorithm": algorithm, "variant": variant if uses_variant(algorithm) else None,
+                "F": F if uses_variant(algorithm) else None, "n_gen": n_gen,
+                "pop_size": pop_size, "seed": seed, "robot_radius": scenario.robot_radius}
+    print(f"{title}, {n_gen} generations, seed {seed}: {_plural(len(X), 'collision-free path')} "
+          f"(sorted by length)")
+    print(front_table(Fv, alpha))
+    written = _write_outputs(problem, X, Fv, outdir, title, settings)
+    print("wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
+# ---------------------------------------------------------------------- subcommands
+def cmd_demo(args: argparse.Namespace) -> int:
+    """HMOBBPSO on paper-exp1: progress, the front table, paths.png and front.png."""
+    scenario = _load_scenario(args.scenario)
+    return _run_and_report(scenario, "hmobbpso", None, 0.5, args.n_gen, 50, args.seed, 8, 1.0,
+                           args.out, quiet=args.quiet)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """One optimisation with every setting on the command line."""
+    scenario = _load_scenario(args.scenario, args.robot_radius)
+    return _run_and_report(scenario, args.algorithm, args.variant, args.F, args.n_gen,
+                           args.pop_size, args.seed, args.n_lines, args.alpha, args.out,
+                           quiet=args.quiet)
+
+
+def cmd_scenarios(args: argparse.Namespace) -> int:
+    """List the built-in maps."""
+    names = Scenario.builtin_names()
+    if not names:
+        print("no built-in scenarios installed")
+        return 0
+    rows = []
+    for name in names:
+        sc = Scenario.builtin(name)
+        rows.append((name, str(sc.n_obstacles), _fmt_point(sc.start), _fmt_point(sc.target),
+                     f"{sc.robot_radius:g}", sc.description or ""))
+    header = ("name", "obstacles", "start", "target", "radius", "description")
+    widths = [max(len(r[k]) for r in [header, *rows]) for k in range(5)]
+    room = max(shutil.get_terminal_size((120, 24)).columns - sum(widths) - 10, 20)
+    for r in [header, *rows]:
+        cells = [c.ljust(w) if k in (0, 2, 3) else c.rjust(w)
+                 for k, (c, w) in enumerate(zip(r[:5], widths, strict=True))]
+        text = r[5] if args.long or len(r[5]) <= room else r[5][:room - 1].rstrip() + "…"
+        print("  ".join(cells) + "  " + text)
+    return 0
+
+
+def _fmt_point(p: np.ndarray) -> str:
+    return f"({p[0]:g}, {p[1]:g})"
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    """Draw one map (to a file with -o, else in a window)."""
+    scenario = _load_scenario(args.scenario, args.robot_radius)
+    problem = _problem(scenario, args.n_lines, 1.0) if args.lines else None
+    if args.output is None:
+        if not _interactive_backend():
+            raise CLIError("no display available to show the map; write it to a file with "
+                           "-o map.png")
+        import matplotlib.pyplot as plt
+
+        from pymoo_hmobbpso.plotting import plot_scenario
+
+        fig, ax = plt.subplots(figsize=(7, 7))
+        plot_scenario(scenario, ax=ax, lines=args.lines, problem=problem)
+        plt.show()
+        return 0
+    from matplotlib.figure import Figure
+
+    from pymoo_hmobbpso.plotting import plot_scenario
+
+    out = Path(args.output)
+    if out.parent != Path("") and not out.parent.is_dir():
+        raise CLIError(f"cannot write {args.output!r}: folder {str(out.parent)!r} does not exist")
+    fig = Figure(figsize=(7, 7))
+    plot_scenario(scenario, ax=fig.add_subplot(), lines=args.lines, problem=problem)
+    _save(fig, out)
+    print(f"wrote {out}")
+    return 0
+
+
+def _interactive_backend() -> bool:
+    import matplotlib
+
+    backend = matplotlib.get_backend().lower()
+    non_interactive = {"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"}
+    try:
+        from matplotlib.backends import BackendFilter, backend_registry
+
+        non_interactive |= set(backend_registry.list_builtin(BackendFilter.NON_INTERACTIVE))
+    except ImportError:  # matplotlib < 3.9
+        pass
+    return backend not in non_interactive and "inline" not in backend
+
+
+def cmd_gui(args: argparse.Namespace) -> int:
+    """The interactive planner window (or, with --snapshot, an image of it)."""
+    from pymoo_hmobbpso.gui import PlannerWindow
+    from pymoo_hmobbpso.registry import uses_variant
+
+    scenario = _load_scenario(args.scenario) if args.scenario else None
+    if args.variant is not None and not uses_variant(args.algorithm):
+        raise CLIError(f"--variant applies to the swarms only; {args.algorithm} takes no DE "
+                       f"variant", EXIT_USAGE)
+    options = {"algorithm": args.algorithm, "variant": args.variant or "rand/1",
+               "n_gen": args.n_gen, "pop_size": args.pop_size, "seed": args.seed}
+    if args.snapshot is not None:
+        from matplotlib.figure import Figure
+
+        window = PlannerWindow(scenario, fig=Figure(figsize=PlannerWindow.FIGSIZE), **options)
+        if args.run:
+            window.run()
+        _save(window.fig, Path(args.snapshot), dpi=100)
+        print(f"wrote {args.snapshot}")
+        return 0
+    if not _interactive_backend():
+        raise CLIError("no display available for the planner window; use --snapshot FILE.png "
+                       "to render it to an image")
+    window = PlannerWindow(scenario, **options)
+    if args.run:
+        window.run()
+    window.show()
+    return 0
+
+
+# ---------------------------------------------------------------------- parser
+def _add_budget(p: argparse.ArgumentParser, n_gen: int = 200) -> None:
+    p.add_argument("--n-gen", type=_int_at_least(1), default=n_gen, metavar="N",
+                   help=f"generations (default {n_gen})")
+    p.add_argument("--seed", type=_int_at_least(0), default=1, metavar="SEED",
+                   help="random seed (default 1)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``hmobbpso`` parser with every subcommand."""
+    parser = _Parser(
+        prog="hmobbpso",
+        description="Multi-objective robot path planning with particle swarms (HMOBBPSO).",
+        epilog="Run 'hmobbpso COMMAND --help' for the options of a command.",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    p = sub.add_parser("demo", help="plan paths on paper-exp1 with HMOBBPSO and plot them",
+                       description="HMOBBPSO on the paper's first map (200 generations, seed 1): "
+                       "prints the front and writes paths.png, front.png, front.json and "
+                       "front.geojson.")
+    p.add_argument("--out", "-o", default="demo-out", metavar="OUTDIR",
+                   help="output folder (default demo-out)")
+    p.add_argument("--scenario", default="paper-exp1", metavar="MAP-OR-FILE",
+                   help="map (default paper-exp1)")
+    _add_budget(p)
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("scenarios", help="list the built-in maps",
+                       description="List the built-in maps with their start, target and size.")
+    p.add_argument("--long", "-l", action="store_true", help="full descriptions")
+    p.set_defaults(func=cmd_scenarios)
+
+    p = sub.add_parser("show", help="draw a map",
+                       description="Draw a built-in map or a scenario file.")
+    p.add_argument("scenario", metavar="MAP-OR-FILE", help="built-in name or JSON file")
+    p.add_argument("-o", "--output", metavar="FILE",
+                   help="image file (.png, .pdf, .svg); a window when omitted")
+    p.add_argument("--lines", action="store_true", help="also draw ST and the encoding lines")
+    p.add_argument("--n-lines", type=_int_at_least(1), default=8, metavar="M",
+                   help="encoding lines for --lines (default 8)")
+    p.add_argument("--robot-radius", type=_float_in(0.0), default=None, metavar="R",
+                   help="robot radius (default: the map's)")
+    p.set_defaults(func=cmd_show)
+
+    p = sub.add_parser("run", help="run one optimisation",
+                       description="Run one optimisation, print the front and write paths.png, "
+                       "front.png, front.json and front.geojson to OUTDIR.")
+    p.add_argument("--scenario", "-s", default="paper-exp1", metavar="MAP-OR-FILE",
+                   help="built-in name or JSON file (default paper-exp1)")
+    p.add_argument("--algorithm", "-a", choices=ALGORITHM_CHOICES, default="hmobbpso",
+                   help="algorithm (default hmobbpso)")
+    p.add_argument("--variant", choices=VARIANT_CHOICES, default=None,
+                   help="DE mutation of the swarms (default rand/1; not for nsga2)")
+    p.add_argument("--F", "-F", dest="F", type=_float_in(0.0, 2.0, low_open=True), default=0.5,
+                   metavar="F", help="DE scale factor in (0, 2] (default 0.5)")
+    _add_budget(p)
+    p.add_argument("--pop-size", type=_int_at_least(2), default=50, metavar="N",
+                   help="swarm / population size (default 50)")
+    p.add_argument("--n-lines", type=_int_at_least(1), default=8, metavar="M",
+                   help="encoding lines m, the decision variables (default 8)")
+    p.add_argument("--alpha", type=_float_in(0.0, low_open=True), default=1.0, metavar="A",
+                   help="safety degree exp(-A d) parameter (default 1)")
+    p.add_argument("--robot-radius", type=_float_in(0.0), default=None, metavar="R",
+                   help="inflate the obstacles by R (default: the map's radius)")
+    p.add_argument("-o", "--out", default="hmobbpso-out", metavar="OUTDIR",
+                   help="output folder (default hmobbpso-out)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("gui", help="open the interactive planner window",
+                       description="The planner window: pick a map, an algorithm and a "
+                       "variant, press Run, click a front point to see its path; hold 's' or "
+                       "'t' and click the map to move the start or the target.")
+    p.add_argument("scenario", nargs="?", metavar="MAP-OR-FILE",
+                   help="map to open (default: the first built-in)")
+    p.add_argument("--algorithm", "-a", choices=ALGORITHM_CHOICES, default="hmobbpso")
+    p.add_argument("--variant", choices=VARIANT_CHOICES, default=None)
+    _add_budget(p, n_gen=100)
+    p.add_argument("--pop-size", type=_int_at_least(2), default=50, metavar="N")
+    p.add_argument("--run", action="store_true", help="run once at start")
+    p.add_argument("--snapshot", metavar="FILE",
+                   help="render the window to an image file instead of opening it")
+    p.set_defaults(func=cmd_gui)
+
+    if importlib.util.find_spec("pymoo_hmobbpso.study") is not None:
+        from pymoo_hmobbpso import study
+
+        study.add_commands(sub)
+    return parser
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``hmobbpso``; returns the exit code."""
+    debug = os.environ.get("HMOBBPSO_DEBUG", "") not in ("", "0")
+    prog = "hmobbpso"
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if getattr(args, "func", None) is None:
+            parser.print_help()
+            return EXIT_USAGE
+        prog = f"hmobbpso {args.command}"
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print(f"\n{prog}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:  # e.g. piped into `head`
+        try:
+            sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the final flush
+        except OSError:
+            pass
+        return 1
+    except CLIError as exc:
+        if debug:
+            raise
+        print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
+        return exc.code
+    except (ScenarioError, ValueError, OSError) as exc:
+        if debug:
+            raise
+        print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
+        return 1

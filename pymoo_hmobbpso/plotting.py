@@ -1,0 +1,279 @@
+"""Plots for users' own scripts: the map, paths coloured by an objective, the 3-D front.
+
+Every function takes an optional matplotlib ``Axes`` and returns the one it drew on, so
+plots compose::
+
+    fig, ax = plt.subplots()
+    plot_paths(problem, res.X, res.F, color_by="safety", ax=ax)
+
+With ``ax=None`` a new figure is made with ``pyplot``; pass your own ``Axes`` (e.g. from
+``matplotlib.figure.Figure``) to stay clear of pyplot's global state.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.collections import LineCollection
+from matplotlib.colors import Normalize
+from matplotlib.patches import Polygon as PolygonPatch
+from matplotlib.patches import Rectangle
+
+from pymoo_hmobbpso.problem import OBJECTIVES
+from pymoo_hmobbpso.scenario import Scenario
+
+if TYPE_CHECKING:  # pragma: no cover
+    from pymoo_hmobbpso.problem import PathPlanning
+
+__all__ = ["plot_scenario", "plot_paths", "plot_front", "OBJECTIVE_LABELS", "objective_column"]
+
+#: Axis and colour-bar labels of the three path objectives.
+OBJECTIVE_LABELS = {
+    "length": "length",
+    "smoothness": "smoothness (°)",
+    "safety": "safety degree",
+}
+
+OBSTACLE_FACE = "#9a9a9a"
+OBSTACLE_EDGE = "#4d4d4d"
+INFLATED_EDGE = "#b05050"
+START_COLOR = "#1a9850"
+TARGET_COLOR = "#d73027"
+HIGHLIGHT_COLOR = "#ff00aa"
+
+
+def objective_column(color_by: str | int) -> int:
+    """The column of ``F`` for an objective name (``"length"``, ...) or a column index."""
+    if isinstance(color_by, (int, np.integer)) and not isinstance(color_by, bool):
+        return int(color_by)
+    if color_by in OBJECTIVES:
+        return OBJECTIVES.index(color_by)
+    raise ValueError(
+        f"color_by must be one of {', '.join(OBJECTIVES)} or a column index, got {color_by!r}"
+    )
+
+
+def _new_axes(projection: str | None = None) -> Axes:
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(7, 6) if projection else (7, 6.5))
+    return fig.add_subplot(projection=projection)
+
+
+def plot_scenario(
+    scenario: Scenario,
+    ax: Axes | None = None,
+    lines: bool = False,
+    problem: PathPlanning | None = None,
+    title: str | None = None,
+) -> Axes:
+    """Draw the workspace: bounds, obstacles, inflated outlines, S and T.
+
+    Parameters
+    ----------
+    scenario
+        The map to draw.
+    ax
+        Axes to draw on (a new figure when None).
+    lines
+        Also draw the segment ST and the encoding lines l_1..l_m perpendicular to it.
+    problem
+        The :class:`~pymoo_hmobbpso.PathPlanning` whose lines to draw; when None and
+        ``lines`` is True, the default ``PathPlanning(scenario)`` (m = 8) is used.
+    title
+        Axes title; the scenario's name when None, no title when "".
+    """
+    if ax is None:
+        ax = _new_axes()
+    x0, y0, x1, y1 = scenario.bounds
+    ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, edgecolor="black", lw=1.0,
+                           zorder=1))
+    for k, verts in enumerate(scenario.obstacles):
+        ax.add_patch(PolygonPatch(verts, closed=True, facecolor=OBSTACLE_FACE,
+                                  edgecolor=OBSTACLE_EDGE, lw=0.8, zorder=2,
+                                  label="obstacle" if k == 0 else None))
+    if scenario.robot_radius > 0:
+        for k, poly in enumerate(scenario.effective_polygons):
+            xy = np.asarray(poly.exterior.coords)
+            ax.plot(xy[:, 0], xy[:, 1], ls="--", lw=0.8, color=INFLATED_EDGE, zorder=2,
+                    label=f"inflated by r = {scenario.robot_radius:g}" if k == 0 else None)
+    if lines:
+        if problem is None:
+            from pymoo_hmobbpso.problem import PathPlanning
+
+            problem = PathPlanning(scenario)
+        ends = problem.to_global(np.stack([problem.line_x, problem.line_x], axis=1),
+                                 np.stack([problem.xl, problem.xu], axis=1))  # (m, 2, 2)
+        ax.add_collection(LineCollection(ends, colors="#7f7f7f", linestyles=":", lw=0.8,
+                                         zorder=1.5, label="encoding lines"))
+        st = np.stack([scenario.start, scenario.target])
+        ax.plot(st[:, 0], st[:, 1], ls="-.", lw=0.8, color="#7f7f7f", zorder=1.5)
+    for label, p, color, marker in (("S", scenario.start, START_COLOR, "o"),
+                                    ("T", scenario.target, TARGET_COLOR, "*")):
+        ax.plot(*p, marker=marker, ms=11 if marker == "*" else 8, color=color,
+                markeredgecolor="black", mew=0.8, ls="none", zorder=6)
+        ax.annotate(label, p, xytext=(6, 6), textcoords="offset points", fontsize=11,
+                    fontweight="bold", color=color, zorder=6)
+    pad = 0.02 * max(x1 - x0, y1 - y0)
+    ax.set_xlim(x0 - pad, x1 + pad)
+    ax.set_ylim(y0 - pad, y1 + pad)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    if title is None:
+        title = scenario.name or ""
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+def plot_paths(
+    problem: PathPlanning,
+    X: np.ndarray | None,
+    F: np.ndarray | None = None,
+    color_by: str | int | None = "length",
+    ax: Axes | None = None,
+    highlight: int | None = None,
+    cmap: str = "viridis",
+    cax: Axes | None = None,
+    lines: bool = False,
+    title: str | None = None,
+) -> Axes:
+    """Draw the map and the paths encoded by ``X``, coloured by one objective.
+
+    Parameters
+    ----------
+    problem
+        The :class:`~pymoo_hmobbpso.PathPlanning` that decodes ``X`` into waypoints.
+    X
+        Decision vectors, shape (N, m) (or (m,) for one path); None or empty draws the map.
+    F
+        Their objectives, shape (N, 3); evaluated with ``problem`` when None.
+    color_by
+        ``"length"``, ``"smoothness"``, ``"safety"`` (or a column index) for a colour map
+        with a colour bar, or None for one colour and no colour bar.
+    highlight
+        Index of a path drawn on top, thick and in a contrasting colour.
+    cmap
+        Colour map name.
+    cax
+        Axes for the colour bar (next to ``ax`` when None).
+    lines
+        Also draw the encoding lines (see :func:`plot_scenario`).
+    title
+        Axes title (the scenario's name when None).
+    """
+    ax = plot_scenario(problem.scenario, ax=ax, lines=lines, problem=problem, title=title)
+    if X is None or np.size(X) == 0:
+        return ax
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    W = problem.waypoints(X)  # (N, m+2, 2)
+    if color_by is None:
+        coll = LineCollection(W, colors="#2c7fb8", lw=1.4, alpha=0.9, zorder=4)
+        ax.add_collection(coll)
+    else:
+        if F is None:
+            F = problem.evaluate(X, return_values_of=["F"])
+        values = np.atleast_2d(np.asarray(F, dtype=float))[:, objective_column(color_by)]
+        lo, hi = float(values.min()), float(values.max())
+        if hi <= lo:  # one path or all equal: still a readable colour bar
+            span = max(abs(lo) * 1e-3, 1e-9)
+            lo, hi = lo - span, hi + span
+        coll = LineCollection(W, array=values, cmap=cmap, norm=Normalize(lo, hi), lw=1.6,
+                              alpha=0.95, zorder=4)
+        ax.add_collection(coll)
+        name = color_by if isinstance(color_by, str) else OBJECTIVES[objective_column(color_by)]
+        cb = ax.figure.colorbar(coll, ax=None if cax is not None else ax, cax=cax,
+                                shrink=0.8 if cax is None else 1.0, pad=0.02)
+        cb.set_label(OBJECTIVE_LABELS.get(name, name))
+    ax.plot(W[:, 1:-1, 0].ravel(), W[:, 1:-1, 1].ravel(), ls="none", marker=".", ms=3,
+            color="black", alpha=0.5, zorder=4.5)
+    if highlight is not None:
+        h = W[int(highlight)]
+        ax.plot(h[:, 0], h[:, 1], color="white", lw=5.0, zorder=5, solid_capstyle="round")
+        ax.plot(h[:, 0], h[:, 1], color=HIGHLIGHT_COLOR, lw=2.6, marker="o", ms=4, zorder=5.5,
+                label=f"path {int(highlight)}")
+    return ax
+
+
+def plot_front(
+    F: np.ndarray,
+    picked: int | None = None,
+    ax: Axes | None = None,
+    labels: Sequence[str] | None = None,
+    color_by: str | int | None = "length",
+    cmap: str = "viridis",
+    title: str | None = "Pareto front",
+    stems: bool = True,
+    **scatter_kwargs: Any,
+) -> Axes:
+    """Scatter a front: 3-D for three objectives (2-D for two), the picked point highlighted.
+
+    Parameters
+    ----------
+    F
+        Objective values, shape (N, 3) or (N, 2).
+    picked
+        Index of the solution to highlight.
+    ax
+        Axes to draw on; for three objectives it must be 3-D (``projection="3d"``).
+        A new figure when None.
+    labels
+        Axis labels; the path objectives' names for three columns, ``f1``, ``f2`` otherwise.
+    color_by
+        Objective whose value colours the points (as in :func:`plot_paths`), or None.
+    title
+        Axes title.
+    stems
+        In 3-D, draw a thin line from each point down to the lowest safety value.
+    scatter_kwargs
+        Passed to ``ax.scatter`` (e.g. ``picker=5``).
+    """
+    F = np.atleast_2d(np.asarray(F, dtype=float))
+    n_obj = F.shape[1]
+    if n_obj not in (2, 3):
+        raise ValueError(f"plot_front draws 2 or 3 objectives, F has {n_obj} columns")
+    if labels is None:
+        labels = ([OBJECTIVE_LABELS[o] for o in OBJECTIVES] if n_obj == 3
+                  else [f"f{k + 1}" for k in range(n_obj)])
+    if ax is None:
+        ax = _new_axes("3d" if n_obj == 3 else None)
+    is3d = getattr(ax, "name", "") == "3d"
+    if n_obj == 3 and not is3d:
+        raise ValueError("plot_front needs a 3-D Axes (projection='3d') for three objectives")
+    cols = [F[:, k] for k in range(n_obj)]
+    style: dict[str, Any] = {"s": 36, "edgecolors": "black", "linewidths": 0.5, "zorder": 3}
+    if color_by is not None and len(F) > 0 and n_obj == 3:
+        style.update(c=F[:, objective_column(color_by)], cmap=cmap)
+    else:
+        style.update(color="#2c7fb8")
+    style.update(scatter_kwargs)
+    if is3d:
+        if stems and len(F) > 0:  # drop lines to the floor make depth readable
+            floor = float(F[:, 2].min())
+            segs = [[(f[0], f[1], floor), (f[0], f[1], f[2])] for f in F]
+            from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+            ax.add_collection3d(Line3DCollection(segs, colors="#8c8c8c", linewidths=0.7,
+                                                 zorder=2))
+        ax.scatter(*cols, depthshade=False, **style)
+    else:
+        ax.scatter(*cols, **style)
+    if picked is not None and len(F) > 0:
+        p = F[int(picked)]
+        ring = {"s": 180, "facecolors": "none", "edgecolors": HIGHLIGHT_COLOR, "linewidths": 2.2,
+                "zorder": 4}
+        if is3d:
+            ax.scatter(*p, depthshade=False, **ring)
+        else:
+            ax.scatter(*p, **ring)
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
+    if is3d:
+        ax.set_zlabel(labels[2])
+    if title:
+        ax.set_title(title)
+    return ax
