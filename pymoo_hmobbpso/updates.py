@@ -114,7 +114,7 @@ class VelocityUpdate(PositionUpdate):
     ) -> None:
         for name, value in (("w", w), ("c1", c1), ("c2", c2)):
             parts = value if isinstance(value, tuple) else (value,)
-            if len(parts) not in (1, 2) or not all(
+            if len(parts) != (2 if isinstance(value, tuple) else 1) or not all(
                 isinstance(p, Real) and not isinstance(p, bool) and np.isfinite(p) for p in parts
             ):
                 raise ValueError(

@@ -1,0 +1,122 @@
+"""The feasible and infeasible archives (paper IV.C) and the leader tournament."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pymoo.core.population import Population
+from pymoo.core.survival import Survival
+from pymoo.problems import get_problem
+
+from pymoo_hmobbpso.archives import (
+    FeasibleArchive,
+    InfeasibleArchive,
+    archive_selection,
+    binary_tournament,
+)
+
+PROBLEM = get_problem("bnh")  # any constrained problem: the archives only read F and CV
+
+
+def make_pop(F, cv):
+    """Evaluated individuals with given objectives and constraint degree (G = cv)."""
+    F = np.asarray(F, dtype=float)
+    G = np.asarray(cv, dtype=float).reshape(-1, 1)
+    return Population.new(X=np.arange(len(F), dtype=float)[:, None], F=F, G=G)
+
+
+def ids(pop):
+    return pop.get("X")[:, 0].astype(int).tolist()
+
+
+def test_archives_are_pymoo_survivals():
+    assert isinstance(FeasibleArchive(), Survival)
+    assert isinstance(InfeasibleArchive(), Survival)
+
+
+class TestFeasibleArchive:
+    def test_keeps_feasible_non_dominated_only(self):
+        F = [[1, 4], [2, 2], [4, 1], [3, 3], [0, 0]]
+        cv = [0, 0, 0, 0, 1]  # (0, 0) dominates everything but is infeasible
+        out = FeasibleArchive().do(PROBLEM, make_pop(F, cv), n_survive=10, random_state=None)
+        assert ids(out) == [0, 1, 2]
+
+    def test_rejects_a_newcomer_equal_to_a_member(self):
+        member = make_pop([[1, 2]], [0])
+        newcomer = make_pop([[1, 2]], [0])
+        merged = Population.merge(member, newcomer)
+        out = FeasibleArchive().do(
+            PROBLEM, merged, n_survive=10, random_state=np.random.default_rng(0)
+        )
+        assert len(out) == 1 and out[0] is member[0]
+
+    def test_truncation_keeps_extremes_and_stores_crowding(self):
+        x = np.array([0, 1, 1.1, 1.2, 5, 10.0])
+        pop = make_pop(np.c_[x, 10 - x], np.zeros(6))
+        out = FeasibleArchive().do(PROBLEM, pop, n_survive=3, random_state=np.random.default_rng(0))
+        assert ids(out) == [0, 4, 5]  # the cluster near x = 1 goes, the extremes stay
+        cd = out.get("crowding")
+        assert np.isinf(cd[0]) and np.isinf(cd[2]) and np.isfinite(cd[1])
+
+    def test_no_feasible_solution_gives_an_empty_archive(self):
+        out = FeasibleArchive().do(PROBLEM, make_pop([[1, 1], [2, 0]], [1, 2]), n_survive=5)
+        assert len(out) == 0
+
+    def test_array_interface_agrees_with_do(self):
+        rng = np.random.default_rng(4)
+        F, cv = rng.random((40, 3)), (rng.random(40) < 0.3).astype(float)
+        idx, crowding = FeasibleArchive().select(F, cv, 10, np.random.default_rng(1))
+        pop = FeasibleArchive().do(
+            PROBLEM, make_pop(F, cv), n_survive=10, random_state=np.random.default_rng(1)
+        )
+        assert ids(pop) == idx.tolist()
+        np.testing.assert_array_equal(pop.get("crowding"), crowding)
+        assert np.all(cv[idx] == 0)
+
+
+class TestInfeasibleArchive:
+    def test_non_domination_on_objectives_plus_cv(self):
+        F = [[1, 1], [1, 1], [5, 5], [0.5, 0.5], [2, 2], [9, 9]]
+        cv = [3, 1, 1, 4, 2, 0]
+        out = InfeasibleArchive().do(
+            PROBLEM, make_pop(F, cv), n_survive=10, random_state=np.random.default_rng(0)
+        )
+        # 0 is dominated by 1 (same F, more cv); 2 is dominated by 1; 4 by 1; 5 is feasible
+        assert ids(out) == [1, 3]
+
+    def test_keeps_the_least_infeasible_when_truncating(self):
+        rng = np.random.default_rng(2)
+        F = rng.random((30, 2))
+        cv = rng.integers(1, 6, size=30).astype(float)
+        cv[17] = 0.5  # the unique least infeasible
+        out = InfeasibleArchive().do(PROBLEM, make_pop(F, cv), n_survive=4, random_state=rng)
+        assert len(out) == 4
+        assert 17 in ids(out)
+
+
+def test_archive_selection_on_empty_input():
+    idx, cd = archive_selection(np.zeros((0, 2)), 3, np.random.default_rng(0))
+    assert idx.shape == (0,) and cd.shape == (0,)
+
+
+class TestBinaryTournament:
+    def test_two_members_always_pick_the_larger_crowding(self):
+        pick = binary_tournament(np.array([0.3, np.inf]), 200, np.random.default_rng(0))
+        assert np.all(pick == 1)
+
+    def test_frequencies_follow_the_crowding_rank(self):
+        # a member wins against every smaller one it meets: 0 never, 1 one third, 2 two thirds
+        pick = binary_tournament(np.array([1.0, 2.0, 3.0]), 30_000, np.random.default_rng(7))
+        freq = np.bincount(pick, minlength=3) / len(pick)
+        np.testing.assert_allclose(freq, [0, 1 / 3, 2 / 3], atol=0.01)
+
+    def test_single_member_and_empty_archive(self):
+        assert binary_tournament(np.array([5.0]), 4, np.random.default_rng(0)).tolist() == [0] * 4
+        with pytest.raises(ValueError, match="non-empty"):
+            binary_tournament(np.array([]), 4, np.random.default_rng(0))
+
+    def test_is_reproducible(self):
+        cd = np.random.default_rng(0).random(10)
+        a = binary_tournament(cd, 50, np.random.default_rng(9))
+        b = binary_tournament(cd, 50, np.random.default_rng(9))
+        np.testing.assert_array_equal(a, b)
