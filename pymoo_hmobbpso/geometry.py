@@ -28,6 +28,7 @@ __all__ = [
     "TOUCH_TOL",
     "ConvexParts",
     "convex_decomposition",
+    "evaluate_encoded",
     "path_collisions_and_clearance",
     "segment_collisions_and_clearance",
 ]
@@ -232,50 +233,100 @@ def _segment_polygon_distance(ax, ay, bx, by, verts, n, stop):  # pragma: no cov
 
 
 @njit(cache=True, nogil=True)
-def _paths_kernel(W, verts, n_verts, owner, bbox, tol, walls, use_walls, want_dist, cv, dmin):
-    N = W.shape[0]
-    M = W.shape[1]
+def _path_cv_dist(Wi, verts, n_verts, owner, bbox, tol, walls, use_walls, want_dist):
+    """Collision degree and clearance of one polyline Wi (M, 2)."""
+    M = Wi.shape[0]
     P = owner.shape[0]
+    best = np.inf
+    count = 0
+    for s in range(M - 1):
+        ax = Wi[s, 0]
+        ay = Wi[s, 1]
+        bx = Wi[s + 1, 0]
+        by = Wi[s + 1, 1]
+        sx0 = min(ax, bx)
+        sx1 = max(ax, bx)
+        sy0 = min(ay, by)
+        sy1 = max(ay, by)
+        last_hit = -1
+        for p in range(P):
+            o = owner[p]
+            if o == last_hit:
+                continue
+            gx = max(bbox[p, 0] - sx1, sx0 - bbox[p, 2], 0.0)
+            gy = max(bbox[p, 1] - sy1, sy0 - bbox[p, 3], 0.0)
+            lb = np.sqrt(gx * gx + gy * gy)
+            if lb > tol and (lb >= best or not want_dist):
+                continue
+            d = _segment_polygon_distance(ax, ay, bx, by, verts[p], n_verts[p], tol)
+            if d <= tol:
+                count += 1
+                last_hit = o
+                best = 0.0
+            elif d < best:
+                best = d
+    if use_walls and want_dist:
+        for s in range(M):
+            x = Wi[s, 0]
+            y = Wi[s, 1]
+            w = min(x - walls[0], walls[2] - x, y - walls[1], walls[3] - y)
+            if w < 0.0:
+                w = 0.0
+            if w < best:
+                best = w
+    if count > 0:
+        best = 0.0
+    return count, best
+
+
+@njit(cache=True, nogil=True)
+def _paths_kernel(W, verts, n_verts, owner, bbox, tol, walls, use_walls, want_dist, cv, dmin):
+    for i in range(W.shape[0]):
+        c, d = _path_cv_dist(W[i], verts, n_verts, owner, bbox, tol, walls, use_walls, want_dist)
+        cv[i] = c
+        dmin[i] = d
+
+
+@njit(cache=True, nogil=True)
+def _encoded_kernel(X, xs, origin, target, u, nrm, alpha, verts, n_verts, owner, bbox, tol, walls,
+                    use_walls, F, cv):
+    """Whole evaluation of line-encoded paths: y' values X (N, m) on lines at xs (m+2,).
+
+    Writes F (N, 3) = (length, smoothness in degrees, exp(-alpha d)) and cv (N,).
+    """
+    N = X.shape[0]
+    m = X.shape[1]
+    Wi = np.empty((m + 2, 2))
+    deg = 180.0 / np.pi
     for i in range(N):
-        best = np.inf
-        count = 0
-        for s in range(M - 1):
-            ax = W[i, s, 0]
-            ay = W[i, s, 1]
-            bx = W[i, s + 1, 0]
-            by = W[i, s + 1, 1]
-            sx0 = min(ax, bx)
-            sx1 = max(ax, bx)
-            sy0 = min(ay, by)
-            sy1 = max(ay, by)
-            last_hit = -1
-            for p in range(P):
-                o = owner[p]
-                if o == last_hit:
-                    continue
-                gx = max(bbox[p, 0] - sx1, sx0 - bbox[p, 2], 0.0)
-                gy = max(bbox[p, 1] - sy1, sy0 - bbox[p, 3], 0.0)
-                lb = np.sqrt(gx * gx + gy * gy)
-                if lb > tol and (lb >= best or not want_dist):
-                    continue
-                d = _segment_polygon_distance(ax, ay, bx, by, verts[p], n_verts[p], tol)
-                if d <= tol:
-                    count += 1
-                    last_hit = o
-                    best = 0.0
-                elif d < best:
-                    best = d
-        if use_walls and want_dist:
-            for s in range(M):
-                x = W[i, s, 0]
-                y = W[i, s, 1]
-                w = min(x - walls[0], walls[2] - x, y - walls[1], walls[3] - y)
-                if w < 0.0:
-                    w = 0.0
-                if w < best:
-                    best = w
-        cv[i] = count
-        dmin[i] = 0.0 if count > 0 else best
+        length = 0.0
+        smooth = 0.0
+        pdx = 1.0
+        pdy = 0.0  # the robot starts facing T: the x' axis
+        for j in range(m + 2):
+            y = 0.0 if (j == 0 or j == m + 1) else X[i, j - 1]
+            Wi[j, 0] = origin[0] + xs[j] * u[0] + y * nrm[0]
+            Wi[j, 1] = origin[1] + xs[j] * u[1] + y * nrm[1]
+            if j > 0:
+                yp = 0.0 if j == 1 else X[i, j - 2]
+                dx = xs[j] - xs[j - 1]
+                dy = y - yp
+                length += np.sqrt(dx * dx + dy * dy)
+                # j = 1: theta_0 against the x' axis; j >= 2: the turn at p_(j-1)
+                a = np.arctan2(abs(pdx * dy - pdy * dx), pdx * dx + pdy * dy) * deg
+                if a > smooth:
+                    smooth = a
+                pdx = dx
+                pdy = dy
+        Wi[0, 0] = origin[0]  # exact endpoints, no rounding from the transform
+        Wi[0, 1] = origin[1]
+        Wi[m + 1, 0] = target[0]
+        Wi[m + 1, 1] = target[1]
+        c, d = _path_cv_dist(Wi, verts, n_verts, owner, bbox, tol, walls, use_walls, True)
+        F[i, 0] = length
+        F[i, 1] = smooth
+        F[i, 2] = np.exp(-alpha * d)
+        cv[i] = c
 
 
 def path_collisions_and_clearance(
@@ -318,6 +369,30 @@ def path_collisions_and_clearance(
     _paths_kernel(W, parts.verts, parts.n_verts, parts.owner, parts.bbox, float(tol), wall_arr,
                   walls is not None, bool(clearance), cv, d)
     return cv, d
+
+
+def evaluate_encoded(
+    X: np.ndarray, xs: np.ndarray, origin: np.ndarray, target: np.ndarray, u: np.ndarray,
+    normal: np.ndarray, alpha: float, parts: ConvexParts,
+    walls: tuple[float, float, float, float] | None = None, tol: float = TOUCH_TOL,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Objectives and collision degree of paths given by their y' on lines at x' = ``xs``.
+
+    ``X`` (N, m) holds the y' of the inner waypoints, ``xs`` (m+2,) the x' of all waypoints
+    (0 and |ST| at the ends); ``origin`` + x' u + y' normal maps to global coordinates.
+    Returns F (N, 3) = (length, smoothness in degrees, exp(-alpha d)) and cv (N,) int64.
+    """
+    X = np.ascontiguousarray(X, dtype=np.float64)
+    n = X.shape[0]
+    F = np.empty((n, 3))
+    cv = np.zeros(n, dtype=np.int64)
+    wall_arr = np.asarray(walls if walls is not None else (0.0, 0.0, 0.0, 0.0), dtype=np.float64)
+    f64 = np.float64
+    _encoded_kernel(X, np.asarray(xs, f64), np.asarray(origin, f64), np.asarray(target, f64),
+                    np.asarray(u, f64), np.asarray(normal, f64), float(alpha), parts.verts,
+                    parts.n_verts, parts.owner, parts.bbox, float(tol), wall_arr,
+                    walls is not None, F, cv)
+    return F, cv
 
 
 def segment_collisions_and_clearance(

@@ -8,8 +8,10 @@ Objectives (all minimised): length (eq. 3), smoothness in degrees (eq. 5), safet
 exp(-alpha d) (eq. 6). Constraint: the collision degree cv (eq. 2), the number of
 (segment, obstacle) pairs that touch or cross; feasible iff cv = 0.
 
-One evaluation: :meth:`PathPlanning._evaluate` -> :meth:`PathPlanning.waypoints` ->
-:func:`pymoo_hmobbpso.geometry.path_collisions_and_clearance`.
+One evaluation: :meth:`PathPlanning._evaluate` -> :func:`pymoo_hmobbpso.geometry.evaluate_encoded`
+(one compiled pass: waypoints, length, smoothness, collisions and clearance). The numpy
+methods :meth:`length`, :meth:`smoothness` and :meth:`waypoints` compute the same values
+and are kept for users and as a cross-check in the tests.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from pymoo.core.problem import Problem
 
-from pymoo_hmobbpso.geometry import path_collisions_and_clearance
+from pymoo_hmobbpso.geometry import evaluate_encoded, path_collisions_and_clearance
 from pymoo_hmobbpso.scenario import Scenario
 
 __all__ = ["PathPlanning", "OBJECTIVES"]
@@ -145,11 +147,10 @@ class PathPlanning(Problem):
         return path_collisions_and_clearance(W, self.scenario.parts, walls=walls)
 
     def _evaluate(self, x, out, *args, **kwargs):
-        cv, d = self.collisions_and_clearance(x)
-        F = np.empty((x.shape[0], 3))
-        F[:, 0] = self.length(x)
-        F[:, 1] = self.smoothness(x)
-        F[:, 2] = np.exp(-self.alpha * d)
+        sc = self.scenario
+        F, cv = evaluate_encoded(x, self.all_x, sc.start, sc.target, self.u, self.normal,
+                                 self.alpha, sc.parts,
+                                 walls=sc.bounds if self.wall_clearance else None)
         out["F"] = F
         out["G"] = cv[:, None].astype(float)
 

@@ -40,7 +40,7 @@ def test_bounds_are_the_line_inside_the_box_for_a_tilted_st():
         assert np.all(on_edge.any(axis=1))  # each bound point lies on the box boundary
         assert np.all((W >= -1e-9) & (W <= 100 + 1e-9))
     # the frame: y' is x' rotated +90 degrees
-    assert np.allclose(np.cross(pb.u, pb.normal), 1.0)
+    assert np.isclose(pb.u[0] * pb.normal[1] - pb.u[1] * pb.normal[0], 1.0)
 
 
 def test_hand_computed_objectives():
