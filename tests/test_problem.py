@@ -190,3 +190,14 @@ def test_large_population_matches_small_batches():
     whole = np.hstack(pb.evaluate(X))
     parts = np.concatenate([np.hstack(pb.evaluate(X[i:i + 7])) for i in range(0, 2000, 7)])
     assert np.array_equal(whole, parts)
+
+
+def test_numpy_methods_match_the_compiled_pass():
+    pb = PathPlanning(Scenario.builtin("cluttered"), wall_clearance=True)
+    X = np.random.default_rng(5).uniform(pb.xl, pb.xu, (300, pb.n_var))
+    F, G = pb.evaluate(X, return_values_of=["F", "G"])
+    cv, d = pb.collisions_and_clearance(X)
+    assert np.allclose(F[:, 0], pb.length(X), atol=1e-9)
+    assert np.allclose(F[:, 1], pb.smoothness(X), atol=1e-9)
+    assert np.allclose(F[:, 2], np.exp(-pb.alpha * d), atol=1e-12)
+    assert np.array_equal(G[:, 0], cv)
