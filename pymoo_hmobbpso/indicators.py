@@ -1,0 +1,127 @@
+"""Quality indicators of the paper (section V) as pymoo :class:`~pymoo.core.indicator.Indicator` s.
+
+- :class:`Spacing` -- Schott's spacing SP, the *sample* standard deviation of the
+  nearest-neighbour L1 distances (pymoo's own ``SpacingIndicator`` divides by n, not n - 1).
+- :class:`Coverage` -- Zitzler's C-metric: ``Coverage(B)(A)`` is C(A, B), the fraction of B
+  weakly dominated by some member of A.
+
+The hypervolume S(M, r) is pymoo's :class:`~pymoo.indicators.hv.HV`; the study report
+(:mod:`pymoo_hmobbpso.report`) fixes one reference point per map.
+
+All objectives are minimised. Every indicator rejects NaN and infinite objective values with
+a ``ValueError`` instead of returning NaN.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+from pymoo.core.indicator import Indicator
+from scipy.spatial import cKDTree
+
+__all__ = ["Spacing", "Coverage", "weakly_dominated"]
+
+
+def _as_front(F: ArrayLike, what: str, n_obj: int | None = None) -> np.ndarray:
+    """``F`` as a finite float array of shape (n, n_obj); a 1-D array is one point."""
+    A = np.asarray(F, dtype=float)
+    if A.ndim == 1:
+        A = A.reshape(0, n_obj or 0) if A.size == 0 else A[None, :]
+    if A.ndim != 2:
+        raise ValueError(f"{what} must be a 2-D array (n_points, n_obj), got shape {A.shape}")
+    if A.shape[0] and not np.all(np.isfinite(A)):
+        raise ValueError(f"{what} contains NaN or infinite objective values")
+    if n_obj is not None and A.shape[0] and A.shape[1] != n_obj:
+        raise ValueError(f"{what} has {A.shape[1]} objectives, expected {n_obj}")
+    return A
+
+
+class Spacing(Indicator):
+    """Schott's spacing SP of a set of objective vectors (smaller is more even).
+
+    d_i = min over j != i of sum_m |f_m(i) - f_m(j)| (L1),
+    SP = sqrt( sum_i (mean(d) - d_i)^2 / (n - 1) ).
+
+    Differences from pymoo's ``SpacingIndicator``: that one divides by n (a population
+    standard deviation), this one by n - 1 as Schott (1995), Platypus and PlatEMO do; on
+    n points the two differ by the factor sqrt(n / (n - 1)).
+
+    Edge cases: fewer than two points give 0.0 (there is no spread to measure; Platypus and
+    PlatEMO return 0 too), an empty set gives 0.0. Duplicate points are ordinary points at
+    distance 0 from each other. Non-finite values raise ``ValueError``.
+
+    Parameters
+    ----------
+    zero_to_one, ideal, nadir
+        As in pymoo: with ``zero_to_one=True`` every objective is first mapped by
+        (f - ideal) / (nadir - ideal), so that path length, degrees and the safety degree
+        weigh alike (an objective with ideal == nadir is only shifted).
+    """
+
+    def __init__(self, zero_to_one: bool = False, ideal: ArrayLike | None = None,
+                 nadir: ArrayLike | None = None) -> None:
+        if zero_to_one and (ideal is None or nadir is None):
+            raise ValueError("Spacing(zero_to_one=True) needs both ideal and nadir")
+        ideal = None if ideal is None else np.asarray(ideal, dtype=float)
+        nadir = None if nadir is None else np.asarray(nadir, dtype=float)
+        super().__init__(zero_to_one=zero_to_one, ideal=ideal, nadir=nadir)
+        self.default_if_empty = 0.0
+
+    def do(self, F: ArrayLike, *args, **kwargs) -> float:
+        """SP of the objective vectors ``F`` (n, n_obj)."""
+        return float(super().do(_as_front(F, "F"), *args, **kwargs))
+
+    def _do(self, F: np.ndarray, *args, **kwargs) -> float:
+        n = F.shape[0]
+        if n < 2:
+            return 0.0
+        # the two nearest points in L1 of each point are itself (distance 0) and its
+        # nearest other point (0 too for a duplicate), so the second distance is d_i
+        d = cKDTree(F).query(F, k=2, p=1)[0][:, 1]
+        return float(np.sqrt(np.sum((d.mean() - d) ** 2) / (n - 1)))
+
+
+def weakly_dominated(A: ArrayLike, B: ArrayLike) -> np.ndarray:
+    """Mask (len(B),): True where some a in A is <= b in every objective (minimisation)."""
+    A = _as_front(A, "A")
+    B = _as_front(B, "B")
+    if A.shape[0] == 0 or B.shape[0] == 0:
+        return np.zeros(B.shape[0], dtype=bool)
+    if A.shape[1] != B.shape[1]:
+        raise ValueError(f"A has {A.shape[1]} objectives but B has {B.shape[1]}")
+    out = np.empty(B.shape[0], dtype=bool)
+    step = max(1, 2**22 // max(1, A.size))  # bound the (|A|, step, n_obj) temporary
+    for k in range(0, B.shape[0], step):
+        Bk = B[k:k + step]
+        out[k:k + step] = np.any(np.all(A[:, None, :] <= Bk[None, :, :], axis=2), axis=0)
+    return out
+
+
+class Coverage(Indicator):
+    """Zitzler's C-metric against a fixed set B: ``Coverage(B)(A)`` = C(A, B).
+
+    C(A, B) = |{b in B : some a in A weakly dominates b}| / |B|, where a weakly dominates b
+    when a is no worse than b in every (minimised) objective. C(A, B) = 1 means A covers all
+    of B; C is not symmetric, so report both C(A, B) and C(B, A). Equal points cover each
+    other, so C(A, A) = 1.
+
+    Weak dominance is unchanged by any per-objective increasing rescaling, so there is no
+    normalisation option. Edge cases: an empty B raises ``ValueError`` (C is 0/0); an empty
+    A covers nothing and gives 0.0.
+    """
+
+    def __init__(self, B: ArrayLike) -> None:
+        super().__init__()
+        B = _as_front(B, "B")
+        if B.shape[0] == 0:
+            raise ValueError("Coverage(B): B is empty, so C(A, B) = 0/0 is undefined")
+        self.B = B
+        self.default_if_empty = 0.0
+
+    def do(self, F: ArrayLike, *args, **kwargs) -> float:
+        """C(F, B) for the objective vectors ``F`` (n, n_obj)."""
+        A = _as_front(F, "A", n_obj=self.B.shape[1])
+        return float(super().do(A, *args, **kwargs))
+
+    def _do(self, F: np.ndarray, *args, **kwargs) -> float:
+        return float(weakly_dominated(F, self.B).mean())

@@ -1,0 +1,533 @@
+"""The paper's tables and figures (section V) from the runs a study stored.
+
+``make_report(out)`` reads ``out/study.json`` and the run files and writes::
+
+    out/report.md                      ties everything together
+    out/tables/runs.csv                one row per run: HV, SP, SP_n, front size, time
+    out/tables/reference-points.csv    the HV normalisation and reference point of each map
+    out/tables/hv-sp-<map>-<variant>.{md,csv}    Tables 2-4 / 6-8
+    out/tables/coverage-<map>.{md,csv}           Tables 5 / 9 (best runs and all pairs)
+    out/figures/paths-<map>-<variant>.png        Figs 3-8: the best run's paths per algorithm
+    out/figures/front-<map>-<variant>.png        Fig 9: the best run's 3-D front per algorithm
+    out/figures/hv-box-<map>.png                 HV of all runs per variant and algorithm
+
+Hypervolume S(M, r): one normalisation and one reference point per map, shared by every
+algorithm, variant and run: objectives are mapped to [0, 1] by the ideal and nadir of the
+union of all final fronts of that map, and r = (1.1, 1.1, 1.1) in normalised units; pymoo's
+``HV`` computes the volume. A run without a feasible path has S = 0.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pymoo_hmobbpso.indicators import Coverage, Spacing
+from pymoo_hmobbpso.registry import ALGORITHMS, DISPLAY_NAMES, VARIANTS
+from pymoo_hmobbpso.study import CorruptRunFile, RunSpec, StudyError, load_manifest, load_run
+
+__all__ = ["make_report", "load_study", "reference_points", "run_indicators", "hv_table",
+           "coverage_table", "compare_hv", "StudyData", "ReportError", "REF", "ALPHA"]
+
+#: The reference point in normalised objectives.
+REF = 1.1
+#: Significance level of the rank-sum test.
+ALPHA = 0.05
+REFERENCE = "hmobbpso"
+#: The paper's table of each (map, variant); variant None is its C-metric table.
+PAPER_TABLES = {("paper-exp1", "rand/1"): 2, ("paper-exp1", "rand/2"): 3,
+                ("paper-exp1", "current-to-best/1"): 4, ("paper-exp1", None): 5,
+                ("paper-exp2", "rand/1"): 6, ("paper-exp2", "rand/2"): 7,
+                ("paper-exp2", "current-to-best/1"): 8, ("paper-exp2", None): 9}
+OBJ_NAMES = ("length", "smoothness", "safety")
+
+
+class ReportError(ValueError):
+    """The study folder has nothing to report; the message says why."""
+
+
+# --------------------------------------------------------------------------- loading
+@dataclass
+class StudyData:
+    """A study's manifest and the runs found intact (keyed by run file path)."""
+
+    out: Path
+    manifest: dict[str, Any]
+    runs: dict[str, dict[str, Any]] = field(default_factory=dict)
+    missing: list[str] = field(default_factory=list)
+    corrupt: list[str] = field(default_factory=list)
+
+    def runs_of(self, map_name: str, algorithm: str | None = None,
+                variant: str | None | bool = False) -> list[dict[str, Any]]:
+        """Runs of a map (and algorithm, and variant unless ``variant`` is False), by seed."""
+        out = [r for r in self.runs.values() if r["spec"]["map"] == map_name
+               and (algorithm is None or r["spec"]["algorithm"] == algorithm)
+               and (variant is False or r["spec"]["variant"] == variant)]
+        return sorted(out, key=lambda r: r["spec"]["seed"])
+
+
+def load_study(out: str | Path) -> StudyData:
+    """Read the manifest and every run file it lists; bad files are listed, not used."""
+    out = Path(out)
+    try:
+        manifest = load_manifest(out)
+    except StudyError as exc:
+        raise ReportError(str(exc)) from None
+    data = StudyData(out=out, manifest=manifest)
+    for rel in manifest["runs"]:
+        path = out / rel
+        if not path.exists():
+            data.missing.append(rel)
+            continue
+        try:
+            run = load_run(path)
+        except CorruptRunFile:
+            data.corrupt.append(rel)
+            continue
+        digest = manifest["maps"].get(run["spec"]["map"], {}).get("sha256")
+        if run["scenario"]["sha256"] != digest or RunSpec(**run["spec"]).relpath != rel:
+            data.missing.append(rel)  # a run of another version of the map or design
+            continue
+        data.runs[rel] = run
+    if not data.runs:
+        raise ReportError(f"{out}: no finished runs to report "
+                          f"({len(data.missing)} missing, {len(data.corrupt)} corrupt)")
+    return data
+
+
+def _front(run: dict[str, Any]) -> np.ndarray:
+    F = np.asarray(run["result"]["F"], dtype=float)
+    return F.reshape(-1, 3) if F.size else np.empty((0, 3))
+
+
+# --------------------------------------------------------------------------- indicators
+def reference_points(data: StudyData) -> dict[str, dict[str, Any]]:
+    """Per map: ideal and nadir of the union of all stored fronts, r normalised and raw."""
+    refs: dict[str, dict[str, Any]] = {}
+    for name in data.manifest["maps"]:
+        fronts = [_front(r) for r in data.runs_of(name)]
+        union = np.concatenate(fronts) if fronts else np.empty((0, 3))
+        if len(union) == 0:
+            refs[name] = {"ideal": None, "nadir": None, "ref_normalised": [REF] * 3,
+                          "ref": None, "n_points": 0}
+            continue
+        ideal, nadir = union.min(axis=0), union.max(axis=0)
+        refs[name] = {"ideal": ideal.tolist(), "nadir": nadir.tolist(),
+                      "ref_normalised": [REF] * 3,
+                      "ref": (ideal + REF * (nadir - ideal)).tolist(),
+                      "n_points": int(len(union))}
+    return refs
+
+
+def run_indicators(data: StudyData, refs: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
+    """One row per run: its spec, front size, HV, SP (raw), SP_n (normalised), time."""
+    from pymoo.indicators.hv import HV
+
+    hv: dict[str, Any] = {}
+    spn: dict[str, Spacing] = {}
+    for name, ref in refs.items():
+        if ref["ideal"] is not None:
+            ideal, nadir = np.asarray(ref["ideal"]), np.asarray(ref["nadir"])
+            hv[name] = HV(ref_point=np.full(3, REF), zero_to_one=True, ideal=ideal, nadir=nadir,
+                          norm_ref_point=False)
+            spn[name] = Spacing(zero_to_one=True, ideal=ideal, nadir=nadir)
+    raw = Spacing()
+    rows = []
+    for rel in data.manifest["runs"]:
+        run = data.runs.get(rel)
+        if run is None:
+            continue
+        s, F = run["spec"], _front(run)
+        n = len(F)
+        rows.append({
+            "map": s["map"], "algorithm": s["algorithm"], "variant": s["variant"],
+            "F": s["F"], "seed": s["seed"], "n_front": n,
+            "hv": float(hv[s["map"]](F)) if n else 0.0,
+            "sp": raw(F) if n >= 2 else math.nan,
+            "sp_norm": spn[s["map"]](F) if n >= 2 else math.nan,
+            "n_eval": run["result"]["n_eval"], "wall_s": run["meta"]["wall_s"], "file": rel,
+        })
+    return rows
+
+
+def compare_hv(x: Sequence[float], ref: Sequence[float], alpha: float = ALPHA
+               ) -> tuple[float, str]:
+    """Wilcoxon rank-sum (Mann-Whitney U, two-sided) of HV samples ``x`` against ``ref``.
+
+    Returns (p, mark): '+' x is significantly larger (better), '−' significantly smaller,
+    '≈' no significant difference at level ``alpha``.
+    """
+    from scipy.stats import mannwhitneyu
+
+    x, ref = np.asarray(x, dtype=float), np.asarray(ref, dtype=float)
+    if len(x) == 0 or len(ref) == 0:
+        return math.nan, ""
+    if np.ptp(np.concatenate([x, ref])) == 0:  # all equal: no evidence of a difference
+        return 1.0, "≈"
+    res = mannwhitneyu(x, ref, alternative="two-sided")
+    p = float(res.pvalue)
+    if p >= alpha:
+        return p, "≈"
+    return p, "+" if res.statistic > len(x) * len(ref) / 2 else "−"
+
+
+def _algorithms(data: StudyData) -> list[str]:
+    chosen = data.manifest["algorithms"]
+    return [a for a in ALGORITHMS if a in chosen]
+
+
+def _variants(data: StudyData) -> list[str]:
+    chosen = data.manifest["variants"] or []
+    return [v for v in VARIANTS if v in chosen]
+
+
+def _runs_for(rows: list[dict[str, Any]], name: str, algo: str, variant: str | None
+              ) -> list[dict[str, Any]]:
+    """Rows of one algorithm on a map; NSGA-II (no variant) serves every variant."""
+    return [r for r in rows if r["map"] == name and r["algorithm"] == algo
+            and (r["variant"] is None or r["variant"] == variant)]
+
+
+def _best(rows: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """The run with maximal HV (the lowest seed among equals), or None."""
+    if not rows:
+        return None
+    return max(rows, key=lambda r: (r["hv"], -r["seed"]))
+
+
+def hv_table(rows: list[dict[str, Any]], data: StudyData, name: str, variant: str | None
+             ) -> list[dict[str, Any]]:
+    """Table 2-4 / 6-8 layout for one map and variant: one dict per algorithm."""
+    ref_rows = _runs_for(rows, name, REFERENCE, variant)
+    table = []
+    for algo in _algorithms(data):
+        rs = _runs_for(rows, name, algo, variant)
+        if not rs:
+            continue
+        hv = np.array([r["hv"] for r in rs])
+        best = _best(rs)
+        sp_ok = [r["sp_norm"] for r in rs if not math.isnan(r["sp_norm"])]
+        if algo == REFERENCE or not ref_rows:
+            p, mark = math.nan, ""
+        else:
+            p, mark = compare_hv(hv, [r["hv"] for r in ref_rows])
+        table.append({
+            "algorithm": DISPLAY_NAMES[algo], "runs": len(rs),
+            "feasible_runs": int(sum(r["n_front"] > 0 for r in rs)),
+            "hv_max": float(hv.max()), "hv_min": float(hv.min()), "hv_mean": float(hv.mean()),
+            "hv_std": float(hv.std(ddof=1)) if len(hv) > 1 else 0.0,
+            "p_vs_hmobbpso": p, "mark": mark,
+            "best_seed": best["seed"], "best_n_front": best["n_front"],
+            "sp_best": best["sp"], "sp_norm_best": best["sp_norm"],
+            "sp_norm_mean": float(np.mean(sp_ok)) if sp_ok else math.nan,
+            "wall_s_mean": float(np.mean([r["wall_s"] for r in rs])),
+        })
+    return table
+
+
+def coverage_table(rows: list[dict[str, Any]], data: StudyData, name: str
+                   ) -> list[dict[str, Any]]:
+    """Tables 5 / 9: C(HMOBBPSO, X) and C(X, HMOBBPSO) per variant, best runs and all pairs.
+
+    "best": between the runs of maximal HV, as the paper does. "mean": over all pairs of
+    runs (seeds i, j) whose second set is not empty; "n/a" when there is none.
+    """
+    fronts = {r["file"]: _front(data.runs[r["file"]]) for r in rows if r["map"] == name}
+    table = []
+    for algo in _algorithms(data):
+        if algo == REFERENCE:
+            continue
+        for a, b in ((REFERENCE, algo), (algo, REFERENCE)):
+            entry: dict[str, Any] = {"pair": f"C({DISPLAY_NAMES[a]}, {DISPLAY_NAMES[b]})"}
+            for variant in _variants(data):
+                ra, rb = _runs_for(rows, name, a, variant), _runs_for(rows, name, b, variant)
+                if not ra or not rb:
+                    entry[variant] = {"best": math.nan, "mean": math.nan, "pairs": 0}
+                    continue
+                ba, bb = _best(ra), _best(rb)
+                FB = fronts[bb["file"]]
+                best = Coverage(FB)(fronts[ba["file"]]) if len(FB) else math.nan
+                vals = [Coverage(fronts[y["file"]])(fronts[x["file"]])
+                        for x in ra for y in rb if len(fronts[y["file"]])]
+                entry[variant] = {"best": best, "mean": float(np.mean(vals)) if vals else math.nan,
+                                  "pairs": len(vals)}
+            table.append(entry)
+    return table
+
+
+# --------------------------------------------------------------------------- formatting
+def _fmt(x: Any, digits: int = 4) -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "n/a"
+    if isinstance(x, float):
+        return f"{x:.{digits}f}"
+    return str(x)
+
+
+def _md(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+    head = "| " + " | ".join(headers) + " |"
+    rule = "|" + "|".join("---" if i == 0 else "---:" for i in range(len(headers))) + "|"
+    body = ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join([head, rule, *body]) + "\n"
+
+
+def _csv(path: Path, headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(headers)
+        for r in rows:
+            w.writerow(["" if (isinstance(c, float) and math.isnan(c)) or c is None
+                        else repr(c) if isinstance(c, float) else c for c in r])
+
+
+def _slug(variant: str | None) -> str:
+    return (variant or "none").replace("/", "").replace("-", "")
+
+
+HV_HEADERS = ("Algorithm", "Maximum S(M,r)", "Minimum S(M,r)", "Average S(M,r)", "Std",
+              "vs HMOBBPSO", "SP (best run)", "SP_n (best run)", "mean SP_n", "feasible runs")
+
+
+def _hv_rows_md(table: list[dict[str, Any]]) -> list[list[str]]:
+    out = []
+    for t in table:
+        mark = t["mark"] and f"{t['mark']} (p={t['p_vs_hmobbpso']:.2g})"
+        out.append([t["algorithm"], _fmt(t["hv_max"]), _fmt(t["hv_min"]), _fmt(t["hv_mean"]),
+                    _fmt(t["hv_std"]), mark or ("—" if t["algorithm"] == "HMOBBPSO" else ""),
+                    _fmt(t["sp_best"]), _fmt(t["sp_norm_best"]), _fmt(t["sp_norm_mean"]),
+                    f"{t['feasible_runs']}/{t['runs']}"])
+    return out
+
+
+HV_CSV = ("algorithm", "runs", "feasible_runs", "hv_max", "hv_min", "hv_mean", "hv_std",
+          "p_vs_hmobbpso", "mark", "best_seed", "best_n_front", "sp_best", "sp_norm_best",
+          "sp_norm_mean", "wall_s_mean")
+
+
+# --------------------------------------------------------------------------- figures
+def _grid(k: int) -> tuple[int, int]:
+    ncols = 2 if k <= 4 else 3
+    return math.ceil(k / ncols), ncols
+
+
+def _problem(data: StudyData, name: str):
+    from pymoo_hmobbpso.problem import PathPlanning
+    from pymoo_hmobbpso.scenario import Scenario
+
+    sc = Scenario.from_dict(data.manifest["maps"][name]["scenario"])
+    return PathPlanning(sc, n_lines=data.manifest["n_lines"])
+
+
+def _figure_paths(data: StudyData, rows: list[dict[str, Any]], name: str,
+                  variant: str | None, path: Path) -> None:
+    from matplotlib.figure import Figure
+
+    from pymoo_hmobbpso.plotting import plot_paths
+
+    problem = _problem(data, name)
+    algos = [a for a in _algorithms(data) if _runs_for(rows, name, a, variant)]
+    nr, nc = _grid(len(algos))
+    fig = Figure(figsize=(4.6 * nc, 4.4 * nr))
+    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.07, top=0.92, wspace=0.25, hspace=0.25)
+    for k, algo in enumerate(algos):
+        ax = fig.add_subplot(nr, nc, k + 1)
+        best = _best(_runs_for(rows, name, algo, variant))
+        X = np.asarray(data.runs[best["file"]]["result"]["X"], dtype=float)
+        title = (f"({chr(97 + k)}) {DISPLAY_NAMES[algo]}: seed {best['seed']}, "
+                 f"S={best['hv']:.3f}, {best['n_front']} paths")
+        plot_paths(problem, X if len(X) else None, color_by=None, ax=ax, title=title)
+        ax.title.set_fontsize(9)
+    what = f"DE/{variant}" if variant else "no DE variant"
+    fig.suptitle(f"{name}: paths of the run with maximal S(M, r), {what}")
+    fig.savefig(path, dpi=110)
+
+
+def _figure_fronts(data: StudyData, rows: list[dict[str, Any]], name: str,
+                   variant: str | None, path: Path) -> None:
+    from matplotlib.figure import Figure
+
+    from pymoo_hmobbpso.plotting import plot_front
+
+    algos = [a for a in _algorithms(data) if _runs_for(rows, name, a, variant)]
+    nr, nc = _grid(len(algos))
+    fig = Figure(figsize=(4.6 * nc, 4.2 * nr))
+    fig.subplots_adjust(left=0.02, right=0.95, bottom=0.04, top=0.92, wspace=0.15, hspace=0.2)
+    for k, algo in enumerate(algos):
+        ax = fig.add_subplot(nr, nc, k + 1, projection="3d")
+        best = _best(_runs_for(rows, name, algo, variant))
+        F = _front(data.runs[best["file"]])
+        plot_front(F, ax=ax, title=f"({chr(97 + k)}) {DISPLAY_NAMES[algo]}: seed {best['seed']}")
+        ax.title.set_fontsize(9)
+    what = f"DE/{variant}" if variant else "no DE variant"
+    fig.suptitle(f"{name}: feasible archive of the run with maximal S(M, r), {what}")
+    fig.savefig(path, dpi=110)
+
+
+def _figure_box(data: StudyData, rows: list[dict[str, Any]], name: str, path: Path) -> None:
+    from matplotlib.figure import Figure
+
+    variants = _variants(data) or [None]
+    fig = Figure(figsize=(1.2 + 3.8 * len(variants), 3.8))
+    fig.subplots_adjust(left=0.9 / (1.2 + 3.8 * len(variants)), right=0.98, bottom=0.22,
+                        top=0.86, wspace=0.08)
+    axes = fig.subplots(1, len(variants), sharey=True, squeeze=False)[0]
+    for ax, variant in zip(axes, variants, strict=True):
+        algos = [a for a in _algorithms(data) if _runs_for(rows, name, a, variant)]
+        samples = [[r["hv"] for r in _runs_for(rows, name, a, variant)] for a in algos]
+        ax.boxplot(samples)
+        jitter = np.random.default_rng(0)  # fixed: the figure is a function of the runs
+        for k, ys in enumerate(samples):
+            ax.plot(k + 1 + jitter.uniform(-0.12, 0.12, len(ys)), ys, ls="none", marker=".",
+                    ms=3, color="#2c7fb8", alpha=0.6)
+        ax.set_xticks(range(1, len(algos) + 1), [DISPLAY_NAMES[a] for a in algos],
+                      rotation=30, fontsize=8)
+        ax.set_title(f"DE/{variant}" if variant else name, fontsize=10)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].set_ylabel("S(M, r), normalised objectives, r = 1.1")
+    fig.suptitle(f"{name}: hypervolume of every run")
+    fig.savefig(path, dpi=110)
+
+
+# --------------------------------------------------------------------------- the report
+def _clock(seconds: float) -> str:
+    s = int(round(seconds))
+    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
+
+
+def make_report(out: str | Path, figures: bool = True) -> Path:
+    """Write ``report.md``, ``tables/`` and ``figures/`` of the study in ``out``; its path."""
+    data = load_study(out)
+    out = data.out
+    refs = reference_points(data)
+    rows = run_indicators(data, refs)
+    tdir, fdir = out / "tables", out / "figures"
+    tdir.mkdir(exist_ok=True)
+    if figures:
+        fdir.mkdir(exist_ok=True)
+    m = data.manifest
+    variants = _variants(data)
+    variant_list: list[str | None] = list(variants) or [None]
+
+    run_cols = ("map", "algorithm", "variant", "F", "seed", "n_front", "hv", "sp", "sp_norm",
+                "n_eval", "wall_s", "file")
+    _csv(tdir / "runs.csv", run_cols, [[r[c] for c in run_cols] for r in rows])
+    ref_rows = [[n, *(r["ideal"] or [None] * 3), *(r["nadir"] or [None] * 3),
+                 *(r["ref"] or [None] * 3), REF, r["n_points"]] for n, r in refs.items()]
+    _csv(tdir / "reference-points.csv",
+         ["map", *[f"ideal_{o}" for o in OBJ_NAMES], *[f"nadir_{o}" for o in OBJ_NAMES],
+          *[f"ref_{o}" for o in OBJ_NAMES], "ref_normalised", "union_points"], ref_rows)
+    (tdir / "reference-points.json").write_text(json.dumps(refs, indent=1) + "\n")
+
+    n_runs, n_have = len(m["runs"]), len(data.runs)
+    md = ["# Study report", ""]
+    md.append(f"Study folder `{out}`: {n_have} of {n_runs} runs stored"
+              + (f"; **{len(data.missing)} missing, {len(data.corrupt)} corrupt — the tables "
+                 f"below use only the stored runs**" if n_have < n_runs else "") + ".")
+    md.append("")
+    seeds = m["seeds"]
+    maps = ", ".join(f"{n} (F = {v['F']:g})" for n, v in m["maps"].items())
+    md += ["| Design | |", "|---|---|",
+           f"| maps | {maps} |",
+           f"| algorithms | {', '.join(DISPLAY_NAMES[a] for a in _algorithms(data))} |",
+           f"| DE variants of the swarms | {', '.join(variants) or '—'} |",
+           f"| seeds | {seeds[0]}..{seeds[-1]} ({len(seeds)} runs per setting) |",
+           f"| population N, generations | {m['pop_size']}, {m['n_gen']} |",
+           f"| lines m | {m['n_lines']} |", ""]
+    sessions = m.get("sessions", [])
+    if sessions:
+        md += ["Sessions of the study runner (wall-clock time of each call):", "",
+               _md(["started (UTC)", "backend", "jobs", "new runs", "skipped", "failed",
+                    "wall time", "interrupted"],
+                   [[s["started"][:19], s["backend"], s["jobs"] or "—", s["executed"],
+                     s["skipped"], s["failed"], _clock(s["wall_s"]),
+                     "yes" if s["interrupted"] else "no"] for s in sessions])]
+    per_algo = [[DISPLAY_NAMES[a], len(rs := [r for r in rows if r["algorithm"] == a]),
+                 f"{np.mean([r['wall_s'] for r in rs]):.2f}",
+                 f"{np.mean([r['n_eval'] for r in rs]):.0f}"]
+                for a in _algorithms(data) if any(r["algorithm"] == a for r in rows)]
+    md += ["Time of one run (one core) and evaluations per run:", "",
+           _md(["algorithm", "runs", "mean wall s", "mean evaluations"], per_algo),
+           f"Sum of run times: {_clock(sum(r['wall_s'] for r in rows))} (one core).", ""]
+
+    md += ["## Hypervolume reference points", "",
+           "S(M, r) is pymoo's `HV` after mapping each objective to [0, 1] by the ideal and "
+           "nadir of the union of all final fronts of the map (every algorithm, variant and "
+           f"run); r = ({REF}, {REF}, {REF}) in those units, shared by all runs of the map. "
+           "A run with no feasible path has S = 0. Values are comparable within a map only.",
+           "",
+           _md(["map", "ideal (length, smoothness °, safety)", "nadir", "r in objective units",
+                "points in union"],
+               [[n, _vec(r["ideal"]), _vec(r["nadir"]), _vec(r["ref"]), r["n_points"]]
+                for n, r in refs.items()])]
+
+    def paper(name: str, variant: str | None) -> str:
+        no = PAPER_TABLES.get((name, variant))
+        return f" (the paper's Table {no})" if no else ""
+
+    for name in m["maps"]:
+        md += [f"## {name} (F = {m['maps'][name]['F']:g})", ""]
+        for variant in variant_list:
+            table = hv_table(rows, data, name, variant)
+            slug = f"{name}-{_slug(variant)}"
+            what = f"DE/{variant}" if variant else "all runs"
+            md += [f"### S(M, r) and SP, {what}{paper(name, variant)}", "",
+                   _md(HV_HEADERS, _hv_rows_md(table))]
+            (tdir / f"hv-sp-{slug}.md").write_text(_md(HV_HEADERS, _hv_rows_md(table)))
+            _csv(tdir / f"hv-sp-{slug}.csv", HV_CSV, [[t[c] for c in HV_CSV] for t in table])
+            if figures:
+                _figure_paths(data, rows, name, variant, fdir / f"paths-{slug}.png")
+                _figure_fronts(data, rows, name, variant, fdir / f"front-{slug}.png")
+                md += [f"![paths]({'figures/'}paths-{slug}.png)", "",
+                       f"![front]({'figures/'}front-{slug}.png)", ""]
+        if REFERENCE in m["algorithms"] and len(_algorithms(data)) > 1 and variants:
+            cov = coverage_table(rows, data, name)
+            headers = ["", *[f"DE/{v}" for v in variants]]
+            best = [[c["pair"], *[_fmt(c[v]["best"], 3) for v in variants]] for c in cov]
+            mean = [[c["pair"], *[_fmt(c[v]["mean"], 3) for v in variants]] for c in cov]
+            md += [f"### C metric{paper(name, None)}", "",
+                   "Between the runs with maximal S(M, r) (the paper's choice):", "",
+                   _md(headers, best),
+                   "Mean over all pairs of runs (seed i of the first, seed j of the second; "
+                   "pairs whose second front is empty are left out):", "",
+                   _md(headers, mean)]
+            (tdir / f"coverage-{name}.md").write_text(
+                "Best runs\n\n" + _md(headers, best) + "\nAll pairs\n\n" + _md(headers, mean))
+            _csv(tdir / f"coverage-{name}.csv",
+                 ["pair", "variant", "best_runs", "mean_all_pairs", "pairs"],
+                 [[c["pair"], v, c[v]["best"], c[v]["mean"], c[v]["pairs"]]
+                  for c in cov for v in variants])
+        if figures:
+            _figure_box(data, rows, name, fdir / f"hv-box-{name}.png")
+            md += [f"![HV box plot](figures/hv-box-{name}.png)", ""]
+
+    md += ["## Definitions", "",
+           "- **S(M, r)**: hypervolume, see above; larger is better.",
+           "- **vs HMOBBPSO**: Wilcoxon rank-sum test (Mann–Whitney U, two-sided, "
+           f"α = {ALPHA}) of the algorithm's S(M, r) over all runs against HMOBBPSO's with the "
+           "same variant: **+** significantly larger (better), **−** significantly smaller, "
+           "**≈** no significant difference. NSGA-II has no DE variant; its runs are compared "
+           "with HMOBBPSO under every variant.",
+           "- **SP**: Schott's spacing (L1 nearest-neighbour distances, n − 1 in the "
+           "denominator) of the run with maximal S(M, r), on the raw objectives (length, "
+           "smoothness in degrees, safety degree) as the paper reports it; **SP_n** the same "
+           "on the objectives normalised as for S(M, r); **mean SP_n** over runs with at "
+           "least two paths. Smaller is more even; n/a for fewer than two paths.",
+           "- **C(A, B)**: the fraction of B's front weakly dominated by A's front.",
+           "- Fronts are the feasible final archives (swarms: at most 10 paths) and NSGA-II's "
+           "feasible first front (at most N paths).", "",
+           "Per-run values: `tables/runs.csv`; reference points: "
+           "`tables/reference-points.csv`.", ""]
+    path = out / "report.md"
+    path.write_text("\n".join(md), encoding="utf-8")
+    return path
+
+
+def _vec(v: Sequence[float] | None) -> str:
+    return "—" if v is None else "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
