@@ -9,7 +9,8 @@ All logic lives in plain methods (:meth:`PlannerWindow.run`, :meth:`~PlannerWind
 :meth:`~PlannerWindow.move_start`, :meth:`~PlannerWindow.move_target`, ...); the widget
 and mouse callbacks only call them, so the window can be driven and rendered headless::
 
-    from matplotlib.figure import Figure
+    from matplotlib.backend_bases import FigureCanvasBase
+from matplotlib.figure import Figure
     w = PlannerWindow("paper-exp1", n_gen=50, fig=Figure(figsize=PlannerWindow.FIGSIZE))
     w.run(); w.pick(0); w.fig.savefig("window.png")
 """
@@ -20,6 +21,7 @@ from typing import Any
 
 import matplotlib
 import numpy as np
+from matplotlib.backend_bases import FigureCanvasBase
 from matplotlib.figure import Figure
 from matplotlib.widgets import Button, RadioButtons, TextBox
 
@@ -288,10 +290,17 @@ class PlannerWindow:
                 self._paths_artist.set_pickradius(4)
             plot_front(self.F, picked=self.picked, ax=self.ax_front, picker=True,
                        pickradius=6)
-            self._front_artist = self.ax_front.collections[0]
+            self._front_artist = next(c for c in self.ax_front.collections if c.get_picker())
         self.ax_front.view_init(elev=elev, azim=azim)
         self._draw_info()
-        self.fig.canvas.draw_idle()
+        self._request_draw()
+
+    def _request_draw(self) -> None:
+        # a window's canvas draws later, once; a headless canvas would draw right away,
+        # so there the next savefig or canvas.draw() renders the current state instead
+        canvas = self.fig.canvas
+        if type(canvas).draw_idle is not FigureCanvasBase.draw_idle:
+            canvas.draw_idle()
 
     def _draw_info(self) -> None:
         ax = self.ax_info
@@ -314,7 +323,7 @@ class PlannerWindow:
     def _set_status(self, text: str) -> None:
         self.status = text
         self._draw_info()
-        self.fig.canvas.draw_idle()
+        self._request_draw()
 
     def _progress(self, algorithm: Any) -> None:
         gen = int(algorithm.n_gen or 0)
@@ -343,8 +352,22 @@ class PlannerWindow:
     def _on_pick(self, event: Any) -> None:
         if self.F is None or len(getattr(event, "ind", [])) == 0:
             return
-        if event.artist is self._front_artist or event.artist is self._paths_artist:
+        if event.artist is self._front_artist:
             self.pick(int(event.ind[0]))
+        elif event.artist is self._paths_artist:
+            self.pick(self._nearest_path(event.ind, event.mouseevent))
+
+    def _nearest_path(self, candidates: Any, mouse: Any) -> int:
+        """Of the paths under the mouse, the one nearest to it."""
+        candidates = [int(i) for i in candidates]
+        if mouse is None or getattr(mouse, "xdata", None) is None or len(candidates) == 1:
+            return candidates[0]
+        import shapely
+
+        W = self.problem.waypoints(self.X[candidates])
+        point = shapely.Point(mouse.xdata, mouse.ydata)
+        d = [shapely.LineString(w).distance(point) for w in W]
+        return candidates[int(np.argmin(d))]
 
     def _on_key_press(self, event: Any) -> None:
         self._held_key = (event.key or "").lower() or None
