@@ -12,6 +12,7 @@ import importlib.util
 import json
 import math
 import os
+import re
 import shutil
 import sys
 import time
@@ -152,17 +153,19 @@ def make_algorithm(name: str, variant: str | None = None, F: float = 0.5,
     return registry_make(name, variant=variant, F=F, pop_size=pop_size)
 
 
-def optimise(problem: Any, algorithm: str = "hmobbpso", variant: str | None = None,
+def optimise(problem: Any, algorithm: Any = "hmobbpso", variant: str | None = None,
              F: float = 0.5, pop_size: int = 50, n_gen: int = 200, seed: int = 1,
              callback: Any = None) -> tuple[np.ndarray | None, np.ndarray | None]:
     """Run one optimisation; the collision-free front sorted by length as ``(X, F)``.
 
-    Returns ``(None, None)`` when no collision-free path was found. Duplicate solutions
-    (NSGA-II may keep several copies) are dropped.
+    ``algorithm`` is a registry name (built with ``variant``, ``F`` and ``pop_size``) or a
+    pymoo ``Algorithm``. Returns ``(None, None)`` when no collision-free path was found.
+    Duplicate solutions (NSGA-II may keep several copies) are dropped.
     """
     from pymoo.optimize import minimize
 
-    algo = make_algorithm(algorithm, variant=variant, F=F, pop_size=pop_size)
+    algo = (make_algorithm(algorithm, variant=variant, F=F, pop_size=pop_size)
+            if isinstance(algorithm, str) else algorithm)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # an empty front is reported by the caller
         extra = {} if callback is None else {"callback": callback}
@@ -247,8 +250,15 @@ def _plural(n: int, noun: str) -> str:
     return f"{n} {noun}" + ("" if n == 1 else "s")
 
 
+_NUMBER_LIST = re.compile(r"\[\s*(-?[\d.eE+-]+(?:,\s*-?[\d.eE+-]+)*)\s*\]")
+
+
 def _write_json(path: Path, data: dict[str, Any]) -> None:
-    path.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
+    """Indented JSON with each list of numbers (a point, a decision vector) on one line."""
+    text = json.dumps(data, indent=1, allow_nan=False)
+    text = _NUMBER_LIST.sub(lambda m: "[" + ", ".join(m.group(1).split()).replace(",,", ",")
+                            + "]", text)
+    path.write_text(text + "\n", encoding="utf-8")
 
 
 def _save(fig: Any, path: Path, dpi: int = 130) -> None:
@@ -259,12 +269,10 @@ def _save(fig: Any, path: Path, dpi: int = 130) -> None:
 
 
 def _display_name(algorithm: str, variant: str | None) -> str:
-    from pymoo_hmobbpso.registry import DISPLAY_NAMES, uses_variant
+    from pymoo_hmobbpso.registry import DISPLAY_NAMES
 
     name = DISPLAY_NAMES.get(algorithm, algorithm)
-    if uses_variant(algorithm):
-        name += f" ({variant or 'rand/1'})"
-    return name
+    return f"{name} ({variant})" if variant else name
 
 
 def _write_outputs(problem: Any, X: np.ndarray, F: np.ndarray, out: Path, title: str,
@@ -331,24 +339,26 @@ def _run_and_report(scenario: Scenario, algorithm: str, variant: str | None, F: 
                        EXIT_USAGE)
     outdir = _prepare_out(out)
     problem = _problem(scenario, n_lines, alpha)
+    algo = make_algorithm(algorithm, variant=variant, F=F, pop_size=pop_size)
+    variant = getattr(algo, "variant", None) if uses_variant(algorithm) else None
+    scale = float(algo.F) if uses_variant(algorithm) else None
     title = f"{_display_name(algorithm, variant)} on {scenario.name or 'scenario'}"
     progress = None if quiet else Progress(n_gen, label=title)
     try:
-        X, Fv = optimise(problem, algorithm, variant, F, pop_size, n_gen, seed, progress)
+        X, Fv = optimise(problem, algo, n_gen=n_gen, seed=seed, callback=progress)
     except KeyboardInterrupt:
         if progress is not None:
             progress.close()
         raise
     if X is None:
         raise CLIError(
-            f"no collision-free path found in {n_gen} generations on "
+            f"no collision-free path found in {_plural(n_gen, 'generation')} on "
             f"{scenario.name or 'the scenario'}; try more generations (--n-gen) or a larger "
             f"swarm (--pop-size)", EXIT_NO_PATH)
-    settings = {"algorithm": algorithm, "variant": variant if uses_variant(algorithm) else None,
-                "F": F if uses_variant(algorithm) else None, "n_gen": n_gen,
+    settings = {"algorithm": algorithm, "variant": variant, "F": scale, "n_gen": n_gen,
                 "pop_size": pop_size, "seed": seed, "robot_radius": scenario.robot_radius}
-    print(f"{title}, {n_gen} generations, seed {seed}: {_plural(len(X), 'collision-free path')} "
-          f"(sorted by length)")
+    print(f"{title}, {_plural(n_gen, 'generation')}, seed {seed}: "
+          f"{_plural(len(X), 'collision-free path')} (sorted by length)")
     print(front_table(Fv, alpha))
     written = _write_outputs(problem, X, Fv, outdir, title, settings)
     print("wrote " + ", ".join(str(p) for p in written))
@@ -479,6 +489,15 @@ def _add_budget(p: argparse.ArgumentParser, n_gen: int = 200) -> None:
                    help="random seed (default 1)")
 
 
+def _add_algorithm(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--algorithm", "-a", choices=ALGORITHM_CHOICES, default="hmobbpso",
+                   metavar="NAME",
+                   help=f"one of {', '.join(ALGORITHM_CHOICES)} (default hmobbpso)")
+    p.add_argument("--variant", choices=VARIANT_CHOICES, default=None, metavar="VARIANT",
+                   help=f"DE mutation of the swarms, one of {', '.join(VARIANT_CHOICES)} "
+                   "(default rand/1; not for nsga2)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``hmobbpso`` parser with every subcommand."""
     parser = _Parser(
@@ -523,10 +542,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "front.png, front.json and front.geojson to OUTDIR.")
     p.add_argument("--scenario", "-s", default="paper-exp1", metavar="MAP-OR-FILE",
                    help="built-in name or JSON file (default paper-exp1)")
-    p.add_argument("--algorithm", "-a", choices=ALGORITHM_CHOICES, default="hmobbpso",
-                   help="algorithm (default hmobbpso)")
-    p.add_argument("--variant", choices=VARIANT_CHOICES, default=None,
-                   help="DE mutation of the swarms (default rand/1; not for nsga2)")
+    _add_algorithm(p)
     p.add_argument("--F", "-F", dest="F", type=_float_in(0.0, 2.0, low_open=True), default=0.5,
                    metavar="F", help="DE scale factor in (0, 2] (default 0.5)")
     _add_budget(p)
@@ -548,11 +564,11 @@ def build_parser() -> argparse.ArgumentParser:
                        "variant, press Run, click a front point to see its path; hold 's' or "
                        "'t' and click the map to move the start or the target.")
     p.add_argument("scenario", nargs="?", metavar="MAP-OR-FILE",
-                   help="map to open (default: the first built-in)")
-    p.add_argument("--algorithm", "-a", choices=ALGORITHM_CHOICES, default="hmobbpso")
-    p.add_argument("--variant", choices=VARIANT_CHOICES, default=None)
+                   help="map to open (default paper-exp1)")
+    _add_algorithm(p)
     _add_budget(p, n_gen=100)
-    p.add_argument("--pop-size", type=_int_at_least(2), default=50, metavar="N")
+    p.add_argument("--pop-size", type=_int_at_least(2), default=50, metavar="N",
+                   help="swarm / population size (default 50)")
     p.add_argument("--run", action="store_true", help="run once at start")
     p.add_argument("--snapshot", metavar="FILE",
                    help="render the window to an image file instead of opening it")

@@ -34,7 +34,8 @@ __all__ = ["PlannerWindow"]
 
 ALGORITHMS = ("hmobbpso", "mocpso", "molpso", "moltpso", "nsga2")
 VARIANTS = ("rand/1", "rand/2", "current-to-best/1")
-HINT = "click a front point or a path to see it; hold s or t and click the map to move S or T"
+HINT = ("click a front point or a path to see it;\n"
+        "hold s or t and click the map to move S or T")
 
 
 class PlannerWindow:

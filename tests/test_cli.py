@@ -226,6 +226,9 @@ def test_demo_small_budget(capsys, tmp_path):
     assert "60/60" in err
     assert_png(outdir / "paths.png")
     assert_png(outdir / "front.png")
+    settings = load_strict_json(outdir / "front.json")["settings"]
+    assert settings == {"n_lines": 8, "alpha": 1.0, "algorithm": "hmobbpso", "variant": "rand/1",
+                        "F": 0.5, "n_gen": 60, "pop_size": 50, "seed": 1, "robot_radius": 0.0}
 
 
 def test_run_is_reproducible(capsys, tmp_path, box_file):

@@ -1,0 +1,63 @@
+site_name: pymoo-hmobbpso
+site_description: Multi-objective particle swarms (HMOBBPSO and baselines) for mobile-robot path planning, as a pymoo plugin
+docs_dir: docs
+site_dir: site
+strict: true
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+    - search.highlight
+  palette:
+    - scheme: default
+      toggle:
+        icon: material/brightness-7
+        name: Dark mode
+    - scheme: slate
+      toggle:
+        icon: material/brightness-4
+        name: Light mode
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.arithmatex:
+      generic: true
+  - pymdownx.details
+  - pymdownx.highlight
+  - pymdownx.superfences
+
+extra_javascript:
+  - javascripts/mathjax.js
+  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
+
+validation:
+  nav:
+    omitted_files: warn
+    not_found: warn
+  links:
+    not_found: warn
+    anchors: warn
+    absolute_links: warn
+    unrecognized_links: warn
+
+nav:
+  - Home: index.md
+  - Using it:
+      - Command line: cli.md
+      - Scenario files: scenario-format.md
+      - Built-in maps: maps.md
+      - Python API: api.md
+  - Method:
+      - Model: model.md
+      - Algorithms: algorithms.md
+      - Indicators: indicators.md
+  - Experiments:
+      - Study runner: study.md
+      - Performance: performance.md
