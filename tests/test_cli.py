@@ -337,16 +337,14 @@ def _env() -> dict[str, str]:
 
 
 def test_console_script_and_module(tmp_path):
+    # the console script when installed (python -m runs in the Ctrl-C test below)
     script = Path(sys.executable).with_name("hmobbpso")
-    cmds = [[sys.executable, "-m", "pymoo_hmobbpso", "scenarios"]]
-    if script.exists():
-        cmds.append([str(script), "scenarios"])
-    for cmd in cmds:
-        proc = subprocess.run(cmd, capture_output=True, text=True, env=_env(), cwd=tmp_path,
-                              timeout=120)
-        assert proc.returncode == 0, proc.stderr
-        assert "paper-exp1" in proc.stdout
-    proc = subprocess.run([sys.executable, "-m", "pymoo_hmobbpso", "run", "-s", "nope"],
+    cmd = [str(script)] if script.exists() else [sys.executable, "-m", "pymoo_hmobbpso"]
+    proc = subprocess.run([*cmd, "scenarios"], capture_output=True, text=True, env=_env(),
+                          cwd=tmp_path, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "paper-exp1" in proc.stdout
+    proc = subprocess.run([*cmd, "run", "-s", "nope"],
                           capture_output=True, text=True, env=_env(), cwd=tmp_path, timeout=120)
     assert proc.returncode == 1
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr

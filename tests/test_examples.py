@@ -1,26 +1,54 @@
-"""Every example runs as a script (small budgets) and does what its docstring says."""
+"""Every example runs as a script (small budgets) and does what its docstring says.
+
+The quick start runs in its own interpreter, as a user runs it; the others run as
+``__main__`` in this process (``runpy``), which spares an interpreter start each.
+"""
 
 from __future__ import annotations
 
 import json
 import os
+import runpy
 import subprocess
 import sys
 from pathlib import Path
 
-import pytest
+import matplotlib
+
+matplotlib.use("Agg")
+
+import pytest  # noqa: E402
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
-def run_example(name: str, *args: str, cwd: Path) -> str:
+def run_script(name: str, *args: str, cwd: Path) -> str:
+    """Run an example in a fresh interpreter; its stdout."""
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.run([sys.executable, str(EXAMPLES / name), *args], cwd=cwd, env=env,
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert "Traceback" not in proc.stderr
     return proc.stdout
+
+
+@pytest.fixture()
+def run_example(capsys, monkeypatch):
+    """Run an example as ``__main__`` in this process; its stdout."""
+    import matplotlib.pyplot as plt
+
+    def run(name: str, *args: str, cwd: Path) -> str:
+        monkeypatch.chdir(cwd)
+        monkeypatch.setattr(sys, "argv", [str(EXAMPLES / name), *args])
+        capsys.readouterr()
+        try:
+            runpy.run_path(str(EXAMPLES / name), run_name="__main__")
+        finally:
+            plt.close("all")
+        return capsys.readouterr().out
+
+    return run
 
 
 def assert_png(path: Path) -> None:
@@ -34,7 +62,7 @@ def test_every_example_is_tested():
 
 
 def test_quickstart(tmp_path):
-    out = run_example("quickstart.py", "--n-gen", "60", cwd=tmp_path)
+    out = run_script("quickstart.py", "--n-gen", "60", cwd=tmp_path)
     rows = [ln.split() for ln in out.splitlines() if ln.startswith("  ")]
     assert out.startswith(f"{len(rows)} collision-free paths")
     assert 1 <= len(rows) <= 10
@@ -43,7 +71,7 @@ def test_quickstart(tmp_path):
     assert_png(tmp_path / "quickstart.png")
 
 
-def test_compare_nsga2(tmp_path):
+def test_compare_nsga2(tmp_path, run_example):
     out = run_example("compare_nsga2.py", "--n-gen", "60", "--seeds", "2", cwd=tmp_path)
     lines = out.splitlines()
     table = {ln.split()[0]: [float(v) for v in ln.split()[1:]] for ln in lines
@@ -58,7 +86,7 @@ def test_compare_nsga2(tmp_path):
     assert_png(tmp_path / "compare.png")
 
 
-def test_custom_map(tmp_path):
+def test_custom_map(tmp_path, run_example):
     out = run_example("custom_map.py", "--n-gen", "60", cwd=tmp_path)
     assert "robot_radius=1.5" in out and "paths; the safest keeps" in out
     doc = json.loads((tmp_path / "warehouse.json").read_text())
@@ -66,7 +94,7 @@ def test_custom_map(tmp_path):
     assert_png(tmp_path / "custom_map.png")
 
 
-def test_non_path_problem(tmp_path):
+def test_non_path_problem(tmp_path, run_example):
     out = run_example("non_path_problem.py", "--n-gen", "30", cwd=tmp_path)
     rows = {ln.split()[0]: ln for ln in out.splitlines() if "points on the front" in ln}
     assert set(rows) == {"HMOBBPSO", "NSGA-II"}
@@ -78,7 +106,7 @@ def test_non_path_problem(tmp_path):
 
 
 @pytest.mark.parametrize("existing", [False, True], ids=["fresh", "existing-study"])
-def test_read_study(tmp_path, existing):
+def test_read_study(tmp_path, run_example, existing):
     study = tmp_path / "s"
     if existing:
         from pymoo_hmobbpso.study import run_study
