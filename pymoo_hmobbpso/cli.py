@@ -110,16 +110,23 @@ class Progress:
         self._next_report = 0
         self.is_initialized = False
 
+    def begin(self) -> None:
+        """Show the empty bar before the first generation (which also compiles the kernels)."""
+        self.start = time.perf_counter()
+        self._show(0, 0, 0)
+
     # pymoo's minimize calls ``callback(algorithm)`` after every generation
     def __call__(self, algorithm: Any) -> None:
-        gen = int(algorithm.n_gen or 0)
-        front = _front_size(algorithm)
+        self._show(int(algorithm.n_gen or 0), int(algorithm.evaluator.n_eval),
+                   _front_size(algorithm))
+
+    def _show(self, gen: int, n_eval: int, front: int) -> None:
         done = min(gen / self.n_gen, 1.0)
         elapsed = time.perf_counter() - self.start
         filled = int(round(done * self.width))
         bar = "#" * filled + "-" * (self.width - filled)
         text = (f"{self.label} [{bar}] {gen:>{len(str(self.n_gen))}}/{self.n_gen} gen  "
-                f"{algorithm.evaluator.n_eval:>6} evals  front {front:>3}  {elapsed:6.1f} s")
+                f"{n_eval:>6} evals  front {front:>3}  {elapsed:6.1f} s")
         if self.tty:
             self.stream.write("\r" + text)
             if gen >= self.n_gen:
@@ -344,6 +351,8 @@ def _run_and_report(scenario: Scenario, algorithm: str, variant: str | None, F: 
     scale = float(algo.F) if uses_variant(algorithm) else None
     title = f"{_display_name(algorithm, variant)} on {scenario.name or 'scenario'}"
     progress = None if quiet else Progress(n_gen, label=title)
+    if progress is not None:
+        progress.begin()
     try:
         X, Fv = optimise(problem, algo, n_gen=n_gen, seed=seed, callback=progress)
     except KeyboardInterrupt:

@@ -123,7 +123,7 @@ class PlannerWindow:
         fig = self.fig
         self.ax_map = fig.add_axes((0.19, 0.07, 0.42, 0.86))
         self.cax = fig.add_axes((0.615, 0.17, 0.01, 0.66))
-        self.ax_front = fig.add_axes((0.685, 0.33, 0.31, 0.62), projection="3d")
+        self.ax_front = fig.add_axes((0.675, 0.31, 0.31, 0.66), projection="3d")
         self.ax_info = fig.add_axes((0.685, 0.02, 0.31, 0.28))
         self.ax_info.set_axis_off()
 
@@ -293,6 +293,7 @@ class PlannerWindow:
                        pickradius=6)
             self._front_artist = next(c for c in self.ax_front.collections if c.get_picker())
         self.ax_front.view_init(elev=elev, azim=azim)
+        self.ax_front.set_box_aspect(None, zoom=0.82)  # room for the tick and axis labels
         self._draw_info()
         self._request_draw()
 

@@ -357,9 +357,9 @@ def test_ctrl_c_exits_130_without_traceback(tmp_path):
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env(), cwd=tmp_path)
     try:
         assert proc.stderr is not None
-        first = proc.stderr.readline()  # the progress display: the run is under way
-        assert "gen" in first, first
-        time.sleep(0.2)
+        first = proc.stderr.readline()  # the progress display: the run is starting
+        assert "0/1000000 gen" in first, first
+        time.sleep(1.0)  # well into the generations
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
     finally:
