@@ -152,7 +152,8 @@ def run_indicators(data: StudyData, refs: dict[str, dict[str, Any]]) -> list[dic
             "hv": float(hv[s["map"]](F)) if n else 0.0,
             "sp": raw(F) if n >= 2 else math.nan,
             "sp_norm": spn[s["map"]](F) if n >= 2 else math.nan,
-            "n_eval": run["result"]["n_eval"], "wall_s": run["meta"]["wall_s"], "file": rel,
+            "n_eval": run["result"]["n_eval"], "wall_s": run["meta"]["wall_s"],
+            "cpu_s": run["meta"]["cpu_s"], "file": rel,
         })
     return rows
 
@@ -356,15 +357,22 @@ def _figure_fronts(data: StudyData, rows: list[dict[str, Any]], name: str,
     from pymoo_hmobbpso.plotting import plot_front
 
     algos = [a for a in _algorithms(data) if _runs_for(rows, name, a, variant)]
+    bests = [_best(_runs_for(rows, name, a, variant)) for a in algos]
+    fronts = [_front(data.runs[b["file"]]) for b in bests]
+    shown = np.concatenate(fronts)
     nr, nc = _grid(len(algos))
     fig = Figure(figsize=(4.6 * nc, 4.2 * nr))
     fig.subplots_adjust(left=0.02, right=0.95, bottom=0.04, top=0.92, wspace=0.15, hspace=0.2)
-    for k, algo in enumerate(algos):
+    for k, (algo, best, F) in enumerate(zip(algos, bests, fronts, strict=True)):
         ax = fig.add_subplot(nr, nc, k + 1, projection="3d")
-        best = _best(_runs_for(rows, name, algo, variant))
-        F = _front(data.runs[best["file"]])
         plot_front(F, ax=ax, title=f"({chr(97 + k)}) {DISPLAY_NAMES[algo]}: seed {best['seed']}")
         ax.title.set_fontsize(9)
+        if len(shown):  # the same axes in every panel
+            lo, hi = shown.min(axis=0), shown.max(axis=0)
+            pad = 0.04 * np.maximum(hi - lo, 1e-9)
+            for setter, a, b in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), lo - pad, hi + pad,
+                                    strict=True):
+                setter(a, b)
     what = f"DE/{variant}" if variant else "no DE variant"
     fig.suptitle(f"{name}: feasible archive of the run with maximal S(M, r), {what}")
     fig.savefig(path, dpi=110)
@@ -416,7 +424,7 @@ def make_report(out: str | Path, figures: bool = True) -> Path:
     variant_list: list[str | None] = list(variants) or [None]
 
     run_cols = ("map", "algorithm", "variant", "F", "seed", "n_front", "hv", "sp", "sp_norm",
-                "n_eval", "wall_s", "file")
+                "n_eval", "wall_s", "cpu_s", "file")
     _csv(tdir / "runs.csv", run_cols, [[r[c] for c in run_cols] for r in rows])
     ref_rows = [[n, *(r["ideal"] or [None] * 3), *(r["nadir"] or [None] * 3),
                  *(r["ref"] or [None] * 3), REF, r["n_points"]] for n, r in refs.items()]
@@ -450,11 +458,14 @@ def make_report(out: str | Path, figures: bool = True) -> Path:
                      "yes" if s["interrupted"] else "no"] for s in sessions])]
     per_algo = [[DISPLAY_NAMES[a], len(rs := [r for r in rows if r["algorithm"] == a]),
                  f"{np.mean([r['wall_s'] for r in rs]):.2f}",
+                 f"{np.mean([r['cpu_s'] for r in rs]):.2f}",
                  f"{np.mean([r['n_eval'] for r in rs]):.0f}"]
                 for a in _algorithms(data) if any(r["algorithm"] == a for r in rows)]
-    md += ["Time of one run (one core) and evaluations per run:", "",
-           _md(["algorithm", "runs", "mean wall s", "mean evaluations"], per_algo),
-           f"Sum of run times: {_clock(sum(r['wall_s'] for r in rows))} (one core).", ""]
+    md += ["Time of one run (wall clock, and CPU time of its process) and evaluations per run:",
+           "", _md(["algorithm", "runs", "mean wall s", "mean CPU s", "mean evaluations"],
+                   per_algo),
+           f"Sum over runs: wall {_clock(sum(r['wall_s'] for r in rows))}, "
+           f"CPU {_clock(sum(r['cpu_s'] for r in rows))}.", ""]
 
     md += ["## Hypervolume reference points", "",
            "S(M, r) is pymoo's `HV` after mapping each objective to [0, 1] by the ideal and "
@@ -477,8 +488,11 @@ def make_report(out: str | Path, figures: bool = True) -> Path:
             table = hv_table(rows, data, name, variant)
             slug = f"{name}-{_slug(variant)}"
             what = f"DE/{variant}" if variant else "all runs"
+            order = sorted(table, key=lambda t: -t["hv_mean"])
             md += [f"### S(M, r) and SP, {what}{paper(name, variant)}", "",
-                   _md(HV_HEADERS, _hv_rows_md(table))]
+                   _md(HV_HEADERS, _hv_rows_md(table)),
+                   "Order by average S(M, r): "
+                   + " > ".join(t["algorithm"] for t in order) + ".", ""]
             (tdir / f"hv-sp-{slug}.md").write_text(_md(HV_HEADERS, _hv_rows_md(table)))
             _csv(tdir / f"hv-sp-{slug}.csv", HV_CSV, [[t[c] for c in HV_CSV] for t in table])
             if figures:
