@@ -58,6 +58,7 @@ nav:
       - Model: model.md
       - Algorithms: algorithms.md
       - Indicators: indicators.md
+      - Reference planners: planners.md
   - Experiments:
       - Study runner: study.md
       - Performance: performance.md

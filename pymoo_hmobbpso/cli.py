@@ -26,8 +26,8 @@ import numpy as np
 from pymoo_hmobbpso import __version__
 from pymoo_hmobbpso.scenario import Scenario, ScenarioError
 
-__all__ = ["main", "build_parser", "CLIError", "front_table", "front_json", "front_geojson",
-           "optimise", "Progress", "EXIT_INTERRUPTED"]
+__all__ = ["main", "build_parser", "CLIError", "front_table", "reference_table", "front_json",
+           "front_geojson", "optimise", "Progress", "EXIT_INTERRUPTED"]
 
 #: Exit code after Ctrl-C (128 + SIGINT), as shells report it.
 EXIT_INTERRUPTED = 130
@@ -205,15 +205,53 @@ def front_table(F: np.ndarray, alpha: float = 1.0) -> str:
     return "\n".join(rows)
 
 
+def reference_table(references: dict[str, Any], alpha: float = 1.0) -> str:
+    """The exact reference paths as text rows, aligned with :func:`front_table`."""
+    from pymoo_hmobbpso.plotting import REFERENCE_STYLES
+
+    rows = []
+    for name, planned in references.items():
+        label = REFERENCE_STYLES[name][0]
+        if planned.F is not None:
+            f = planned.F
+            rows.append(f"{'':>4}  {f[0]:>9.3f}  {f[1]:>14.2f}  {f[2]:>10.3e}  "
+                        f"{planned.clearance:>9.3f}  {label}")
+        else:
+            rows.append(f"{'':>4}  {planned.length:>9.3f}  {'-':>14}  "
+                        f"{planned.safety(alpha):>10.3e}  {planned.clearance:>9.3f}  {label} "
+                        "(not in the encoding)")
+    return "\n".join(rows)
+
+
+def _reference_json(references: dict[str, Any], alpha: float) -> dict[str, Any]:
+    from pymoo_hmobbpso.problem import OBJECTIVES
+
+    out = {}
+    for name, planned in references.items():
+        entry: dict[str, Any] = {"waypoints": np.asarray(planned.waypoints).tolist(),
+                                 "length": float(planned.length),
+                                 "clearance": float(planned.clearance)}
+        if planned.x is not None:
+            entry["x"] = [float(v) for v in planned.x]
+        if planned.F is not None:
+            entry["objectives"] = {o: float(planned.F[j]) for j, o in enumerate(OBJECTIVES)}
+        else:
+            entry["objectives"] = {"length": float(planned.length),
+                                   "safety": planned.safety(alpha)}
+        out[name] = entry
+    return out
+
+
 def front_json(problem: Any, X: np.ndarray, F: np.ndarray,
-               settings: dict[str, Any] | None = None) -> dict[str, Any]:
+               settings: dict[str, Any] | None = None,
+               references: dict[str, Any] | None = None) -> dict[str, Any]:
     """The front as a JSON-ready dict: scenario, settings and, per path, its waypoints and
     objectives (format ``pymoo-hmobbpso-front``, documented in ``docs/cli.md``)."""
     from pymoo_hmobbpso.problem import OBJECTIVES
 
     W = problem.waypoints(np.atleast_2d(X))
     d = _clearance(F[:, 2], problem.alpha)
-    return {
+    doc = {
         "format": "pymoo-hmobbpso-front",
         "version": 1,
         "scenario": problem.scenario.to_dict(),
@@ -230,6 +268,9 @@ def front_json(problem: Any, X: np.ndarray, F: np.ndarray,
             for k in range(len(X))
         ],
     }
+    if references:
+        doc["reference"] = _reference_json(references, problem.alpha)
+    return doc
 
 
 def front_geojson(problem: Any, X: np.ndarray, F: np.ndarray,
@@ -283,16 +324,19 @@ def _display_name(algorithm: str, variant: str | None) -> str:
 
 
 def _write_outputs(problem: Any, X: np.ndarray, F: np.ndarray, out: Path, title: str,
-                   settings: dict[str, Any]) -> list[Path]:
+                   settings: dict[str, Any], references: dict[str, Any] | None = None,
+                   ) -> list[Path]:
     from matplotlib.figure import Figure
 
-    from pymoo_hmobbpso.plotting import plot_front, plot_paths
+    from pymoo_hmobbpso.plotting import plot_front, plot_paths, plot_reference_paths
 
     written = []
     fig = Figure(figsize=(7.5, 6.5))
     ax = fig.add_subplot()
     plot_paths(problem, X, F, color_by="length", ax=ax,
                title=f"{title}: {_plural(len(X), 'collision-free path')}")
+    if references:
+        plot_reference_paths(problem, ax=ax, paths=references)
     written.append(out / "paths.png")
     _save(fig, written[-1])
 
@@ -304,7 +348,7 @@ def _write_outputs(problem: Any, X: np.ndarray, F: np.ndarray, out: Path, title:
     _save(fig, written[-1])
 
     written.append(out / "front.json")
-    _write_json(written[-1], front_json(problem, X, F, settings))
+    _write_json(written[-1], front_json(problem, X, F, settings, references))
     props = {"scenario": problem.scenario.name, "algorithm": settings.get("algorithm")}
     written.append(out / "front.geojson")
     _write_json(written[-1], front_geojson(problem, X, F, props))
@@ -337,7 +381,7 @@ def _problem(scenario: Scenario, n_lines: int, alpha: float) -> Any:
 
 def _run_and_report(scenario: Scenario, algorithm: str, variant: str | None, F: float,
                     n_gen: int, pop_size: int, seed: int, n_lines: int, alpha: float,
-                    out: str, quiet: bool = False) -> int:
+                    out: str, quiet: bool = False, reference: bool = False) -> int:
     from pymoo_hmobbpso.registry import check_algorithm, uses_variant
 
     algorithm = check_algorithm(algorithm)
@@ -369,7 +413,14 @@ def _run_and_report(scenario: Scenario, algorithm: str, variant: str | None, F: 
     print(f"{title}, {_plural(n_gen, 'generation')}, seed {seed}: "
           f"{_plural(len(X), 'collision-free path')} (sorted by length)")
     print(front_table(Fv, alpha))
-    written = _write_outputs(problem, X, Fv, outdir, title, settings)
+    references = None
+    if reference:
+        from pymoo_hmobbpso.plotting import reference_paths
+
+        references = reference_paths(problem)
+        print("exact reference paths (pymoo_hmobbpso.planners):")
+        print(reference_table(references, alpha))
+    written = _write_outputs(problem, X, Fv, outdir, title, settings, references)
     print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
@@ -387,7 +438,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     scenario = _load_scenario(args.scenario, args.robot_radius)
     return _run_and_report(scenario, args.algorithm, args.variant, args.F, args.n_gen,
                            args.pop_size, args.seed, args.n_lines, args.alpha, args.out,
-                           quiet=args.quiet)
+                           quiet=args.quiet, reference=args.reference)
 
 
 def cmd_scenarios(args: argparse.Namespace) -> int:
@@ -419,28 +470,32 @@ def _fmt_point(p: np.ndarray) -> str:
 def cmd_show(args: argparse.Namespace) -> int:
     """Draw one map (to a file with -o, else in a window)."""
     scenario = _load_scenario(args.scenario, args.robot_radius)
-    problem = _problem(scenario, args.n_lines, 1.0) if args.lines else None
+    problem = _problem(scenario, args.n_lines, 1.0) if args.lines or args.reference else None
+
+    def draw(ax: Any) -> None:
+        from pymoo_hmobbpso.plotting import plot_reference_paths, plot_scenario
+
+        plot_scenario(scenario, ax=ax, lines=args.lines, problem=problem)
+        if args.reference:
+            plot_reference_paths(problem, ax=ax)
+
     if args.output is None:
         if not _interactive_backend():
             raise CLIError("no display available to show the map; write it to a file with "
                            "-o map.png")
         import matplotlib.pyplot as plt
 
-        from pymoo_hmobbpso.plotting import plot_scenario
-
         fig, ax = plt.subplots(figsize=(7, 7))
-        plot_scenario(scenario, ax=ax, lines=args.lines, problem=problem)
+        draw(ax)
         plt.show()
         return 0
     from matplotlib.figure import Figure
-
-    from pymoo_hmobbpso.plotting import plot_scenario
 
     out = Path(args.output)
     if out.parent != Path("") and not out.parent.is_dir():
         raise CLIError(f"cannot write {args.output!r}: folder {str(out.parent)!r} does not exist")
     fig = Figure(figsize=(7, 7))
-    plot_scenario(scenario, ax=fig.add_subplot(), lines=args.lines, problem=problem)
+    draw(fig.add_subplot())
     _save(fig, out)
     print(f"wrote {out}")
     return 0
@@ -470,7 +525,8 @@ def cmd_gui(args: argparse.Namespace) -> int:
         raise CLIError(f"--variant applies to the swarms only; {args.algorithm} takes no DE "
                        f"variant", EXIT_USAGE)
     options = {"algorithm": args.algorithm, "variant": args.variant or "rand/1",
-               "n_gen": args.n_gen, "pop_size": args.pop_size, "seed": args.seed}
+               "n_gen": args.n_gen, "pop_size": args.pop_size, "seed": args.seed,
+               "reference": args.reference}
     if args.snapshot is not None:
         from matplotlib.figure import Figure
 
@@ -541,7 +597,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="image file (.png, .pdf, .svg); a window when omitted")
     p.add_argument("--lines", action="store_true", help="also draw ST and the encoding lines")
     p.add_argument("--n-lines", type=_int_at_least(1), default=8, metavar="M",
-                   help="encoding lines for --lines (default 8)")
+                   help="encoding lines for --lines and --reference (default 8)")
+    p.add_argument("--reference", action="store_true",
+                   help="also draw the exact shortest and safest encoded paths and the true "
+                   "shortest path")
     p.add_argument("--robot-radius", type=_float_in(0.0), default=None, metavar="R",
                    help="robot radius (default: the map's)")
     p.set_defaults(func=cmd_show)
@@ -563,6 +622,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="safety degree exp(-A d) parameter (default 1)")
     p.add_argument("--robot-radius", type=_float_in(0.0), default=None, metavar="R",
                    help="inflate the obstacles by R (default: the map's radius)")
+    p.add_argument("--reference", action="store_true",
+                   help="also compute the exact shortest and safest encoded paths and the true "
+                   "shortest path, print and draw them")
     p.add_argument("-o", "--out", default="hmobbpso-out", metavar="OUTDIR",
                    help="output folder (default hmobbpso-out)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
@@ -579,6 +641,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--pop-size", type=_int_at_least(2), default=50, metavar="N",
                    help="swarm / population size (default 50)")
     p.add_argument("--run", action="store_true", help="run once at start")
+    p.add_argument("--reference", action="store_true",
+                   help="show the exact reference paths from the start")
     p.add_argument("--snapshot", metavar="FILE",
                    help="render the window to an image file instead of opening it")
     p.set_defaults(func=cmd_gui)

@@ -23,9 +23,16 @@ import matplotlib
 import numpy as np
 from matplotlib.backend_bases import FigureCanvasBase
 from matplotlib.figure import Figure
-from matplotlib.widgets import Button, RadioButtons, TextBox
+from matplotlib.widgets import Button, CheckButtons, RadioButtons, TextBox
 
-from pymoo_hmobbpso.plotting import HIGHLIGHT_COLOR, plot_front, plot_paths, plot_scenario
+from pymoo_hmobbpso.plotting import (
+    HIGHLIGHT_COLOR,
+    plot_front,
+    plot_paths,
+    plot_reference_paths,
+    plot_scenario,
+    reference_paths,
+)
 from pymoo_hmobbpso.problem import PathPlanning
 from pymoo_hmobbpso.registry import DISPLAY_NAMES, uses_variant
 from pymoo_hmobbpso.scenario import Scenario, ScenarioError
@@ -50,6 +57,8 @@ class PlannerWindow:
         Initial selections (registry names; the variant applies to the swarms).
     n_gen, pop_size, seed, n_lines, alpha
         Settings of each run.
+    reference
+        Start with the exact reference paths shown (see :meth:`set_reference`).
     fig
         The figure to build in (a pyplot figure when None); pass a
         ``matplotlib.figure.Figure`` to render without a display.
@@ -59,7 +68,8 @@ class PlannerWindow:
 
     def __init__(self, scenario: Scenario | str | None = None, algorithm: str = "hmobbpso",
                  variant: str = "rand/1", n_gen: int = 100, pop_size: int = 50, seed: int = 1,
-                 n_lines: int = 8, alpha: float = 1.0, fig: Figure | None = None) -> None:
+                 n_lines: int = 8, alpha: float = 1.0, reference: bool = False,
+                 fig: Figure | None = None) -> None:
         if algorithm not in ALGORITHMS:
             raise ValueError(f"unknown algorithm {algorithm!r}; known: {', '.join(ALGORITHMS)}")
         if variant not in VARIANTS:
@@ -82,6 +92,8 @@ class PlannerWindow:
         self._busy = False
         self._front_artist: Any = None
         self._paths_artist: Any = None
+        self.show_reference = False
+        self._references: dict[str, Any] | None = None
 
         if fig is None:
             import matplotlib.pyplot as plt
@@ -90,7 +102,10 @@ class PlannerWindow:
         self.fig = fig
         self._build_layout()
         self._connect()
-        self.redraw()
+        if reference:
+            self.set_reference(True)
+        else:
+            self.redraw()
 
     # ------------------------------------------------------------------ setup
     @staticmethod
@@ -149,6 +164,8 @@ class PlannerWindow:
         ax.set_title("DE variant (swarms)", fontsize=9, loc="left")
         self.variant_selector = RadioButtons(ax, list(VARIANTS),
                                              active=VARIANTS.index(self.variant))
+        self.reference_box = CheckButtons(fig.add_axes((0.01, top - 0.2, 0.14, 0.05)),
+                                          ["exact reference paths"], [False])
         self.gen_box = TextBox(fig.add_axes((0.08, 0.12, 0.07, 0.05)), "generations ",
                                initial=str(self.n_gen))
         self.run_button = Button(fig.add_axes((0.01, 0.03, 0.14, 0.07)), "Run",
@@ -159,6 +176,7 @@ class PlannerWindow:
         self.algorithm_selector.on_clicked(self._on_algorithm)
         self.variant_selector.on_clicked(self.set_variant)
         self.gen_box.on_submit(self._on_generations)
+        self.reference_box.on_clicked(self._on_reference_box)
         self.run_button.on_clicked(lambda _event: self.run())
         canvas = self.fig.canvas
         canvas.mpl_connect("pick_event", self._on_pick)
@@ -187,6 +205,13 @@ class PlannerWindow:
             raise ValueError(f"unknown DE variant {variant!r}; known: {', '.join(VARIANTS)}")
         self.variant = variant
         self._set_status(f"DE variant {variant}; press Run")
+
+    def set_reference(self, on: bool) -> None:
+        """Show or hide the exact shortest and safest encoded paths and the true shortest."""
+        if self.reference_box.get_status()[0] != bool(on):
+            self.reference_box.set_active(0)  # ticks the box, which calls _on_reference_box
+        else:
+            self._on_reference_box()
 
     def set_generations(self, n_gen: int) -> None:
         """Set the number of generations of the next run."""
@@ -258,6 +283,7 @@ class PlannerWindow:
 
     def _reset(self, status: str) -> None:
         self.problem = PathPlanning(self.scenario, n_lines=self.n_lines, alpha=self.alpha)
+        self._references = None
         self.X = self.F = None
         self.picked = None
         self.status = status
@@ -292,6 +318,16 @@ class PlannerWindow:
             plot_front(self.F, picked=self.picked, ax=self.ax_front, picker=True,
                        pickradius=6)
             self._front_artist = next(c for c in self.ax_front.collections if c.get_picker())
+        if self.show_reference:
+            if self._references is None:
+                self._references = reference_paths(self.problem)
+            plot_reference_paths(self.problem, ax=self.ax_map, paths=self._references,
+                                 legend=False)
+            handles = [ln for ln in self.ax_map.lines if ln.get_label().startswith(
+                ("shortest", "safest", "true"))]
+            if handles:
+                self.ax_map.legend(handles=handles, loc="upper left", fontsize=7,
+                                   framealpha=0.85)
         self.ax_front.view_init(elev=elev, azim=azim)
         self.ax_front.set_box_aspect(None, zoom=0.82)  # room for the tick and axis labels
         self._draw_info()
@@ -343,6 +379,10 @@ class PlannerWindow:
     def _on_algorithm(self, label: str) -> None:
         by_display = {DISPLAY_NAMES.get(a, a): a for a in ALGORITHMS}
         self.set_algorithm(by_display.get(label, label))
+
+    def _on_reference_box(self, _label: str | None = None) -> None:
+        self.show_reference = bool(self.reference_box.get_status()[0])
+        self.redraw()
 
     def _on_generations(self, text: str) -> None:
         try:

@@ -28,7 +28,8 @@ from pymoo_hmobbpso.scenario import Scenario
 if TYPE_CHECKING:  # pragma: no cover
     from pymoo_hmobbpso.problem import PathPlanning
 
-__all__ = ["plot_scenario", "plot_paths", "plot_front", "OBJECTIVE_LABELS", "objective_column"]
+__all__ = ["plot_scenario", "plot_paths", "plot_front", "plot_reference_paths",
+           "reference_paths", "OBJECTIVE_LABELS", "objective_column", "REFERENCE_STYLES"]
 
 #: Axis and colour-bar labels of the three path objectives.
 OBJECTIVE_LABELS = {
@@ -276,4 +277,65 @@ def plot_front(
         ax.set_zlabel(labels[2])
     if title:
         ax.set_title(title)
+    return ax
+
+
+#: How :func:`plot_reference_paths` draws each reference path: label, colour, line style.
+REFERENCE_STYLES = {
+    "shortest": ("shortest encoded path", "#e6550d", "--"),
+    "safest": ("safest encoded path", "#3182bd", "--"),
+    "true-shortest": ("true shortest path", "#000000", ":"),
+}
+
+
+def reference_paths(problem: PathPlanning,
+                    which: Sequence[str] = ("shortest", "safest", "true-shortest"),
+                    ) -> dict[str, Any]:
+    """The exact reference paths of :mod:`pymoo_hmobbpso.planners` that exist, by name.
+
+    ``"shortest"`` and ``"safest"`` are the best paths the encoding can express
+    (:func:`~pymoo_hmobbpso.planners.shortest_encoded_path`,
+    :func:`~pymoo_hmobbpso.planners.safest_encoded_path`); ``"true-shortest"`` is the
+    shortest path with no encoding (:func:`~pymoo_hmobbpso.planners.shortest_path`).
+    A planner that finds no path is left out.
+    """
+    from pymoo_hmobbpso import planners
+
+    makers = {"shortest": lambda: planners.shortest_encoded_path(problem),
+              "safest": lambda: planners.safest_encoded_path(problem),
+              "true-shortest": lambda: planners.shortest_path(problem.scenario)}
+    out: dict[str, Any] = {}
+    for name in which:
+        if name not in makers:
+            raise ValueError(f"unknown reference path {name!r}; known: {', '.join(makers)}")
+        try:
+            out[name] = makers[name]()
+        except planners.NoPathError:
+            continue
+    return out
+
+
+def plot_reference_paths(problem: PathPlanning, ax: Axes | None = None,
+                         paths: dict[str, Any] | None = None,
+                         which: Sequence[str] = ("shortest", "safest", "true-shortest"),
+                         legend: bool = True) -> Axes:
+    """Draw the exact reference paths (see :func:`reference_paths`) as dashed lines.
+
+    ``paths`` are already computed ones (name -> ``PlannedPath``); computed when None.
+    Draws on the map in ``ax`` (a new map when None).
+    """
+    if ax is None:
+        ax = plot_scenario(problem.scenario)
+    if paths is None:
+        paths = reference_paths(problem, which)
+    for name, planned in paths.items():
+        label, color, style = REFERENCE_STYLES[name]
+        W = np.asarray(planned.waypoints)
+        ax.plot(W[:, 0], W[:, 1], ls=style, lw=1.8, color=color, zorder=4.8,
+                label=f"{label} ({planned.length:.2f}, d = {planned.clearance:.2f})")
+    if legend and paths:
+        handles = [h for h in ax.get_legend_handles_labels()[0]
+                   if h.get_label().startswith(tuple(s[0] for s in REFERENCE_STYLES.values()))]
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=1,
+                  fontsize=8, frameon=False)
     return ax

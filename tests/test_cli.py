@@ -217,6 +217,32 @@ def test_run_nsga2_with_robot_radius(capsys, tmp_path, box_file):
     validate_geojson(load_strict_json(outdir / "front.geojson"))
 
 
+def test_run_with_exact_references(capsys, tmp_path, box_file):
+    outdir = tmp_path / "ref"
+    code, out, _ = run_cli(capsys, "run", "-s", str(box_file), "--n-gen", "15", "-q",
+                           "--pop-size", "20", "--reference", "-o", str(outdir))
+    assert code == 0
+    assert "exact reference paths" in out
+    assert "shortest encoded path" in out and "true shortest path (not in the encoding)" in out
+    doc = load_strict_json(outdir / "front.json")
+    ref = doc["reference"]
+    assert set(ref) == {"shortest", "safest", "true-shortest"}
+    lengths = [p["objectives"]["length"] for p in doc["paths"]]
+    clearances = [p["clearance"] for p in doc["paths"]]
+    # exact bounds: no front path is shorter than the shortest encoded path, which is no
+    # shorter than the true shortest path; none is safer than the safest encoded path
+    assert ref["true-shortest"]["length"] <= ref["shortest"]["length"] + 1e-9
+    assert ref["shortest"]["length"] <= min(lengths) + 1e-9
+    assert ref["safest"]["clearance"] >= max(clearances) - 1e-9
+    assert ref["shortest"]["waypoints"][0] == [10.0, 50.0]
+    assert len(ref["shortest"]["x"]) == 8 and "x" not in ref["true-shortest"]
+    assert_png(outdir / "paths.png")
+    shot = tmp_path / "ref.png"
+    code, _, _ = run_cli(capsys, "show", str(box_file), "--reference", "-o", str(shot))
+    assert code == 0
+    assert_png(shot)
+
+
 def test_demo_small_budget(capsys, tmp_path):
     outdir = tmp_path / "demo-out"
     code, out, err = run_cli(capsys, "demo", "--out", str(outdir), "--n-gen", "60")

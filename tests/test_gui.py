@@ -170,3 +170,23 @@ def test_render_is_not_blank_and_shows_the_highlight(window):
     assert highlight_pixels(after, window.ax_front) > 5
     assert highlight_pixels(before, window.ax_map) == 0
     assert not np.array_equal(before, after)
+
+
+def test_reference_paths_toggle(window):
+    def dashed() -> int:
+        return len([ln for ln in window.ax_map.lines if ln.get_linestyle() in ("--", ":")
+                    and ln.get_label().startswith(("shortest", "safest", "true"))])
+
+    assert dashed() == 0
+    window.set_reference(True)
+    assert window.show_reference and window.reference_box.get_status() == [True]
+    assert dashed() == 3
+    window.run()  # still drawn with a front
+    assert dashed() == 3
+    window.reference_box.set_active(0)  # a click on the box
+    assert not window.show_reference and dashed() == 0
+    window.set_reference(True)
+    window.move_target((85, 80))  # recomputed for the new endpoints
+    ends = [ln.get_xydata()[-1] for ln in window.ax_map.lines
+            if ln.get_label().startswith("shortest")]
+    np.testing.assert_allclose(ends[0], (85, 80))

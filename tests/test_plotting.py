@@ -17,7 +17,9 @@ from pymoo_hmobbpso.plotting import (  # noqa: E402
     objective_column,
     plot_front,
     plot_paths,
+    plot_reference_paths,
     plot_scenario,
+    reference_paths,
 )
 from pymoo_hmobbpso.problem import PathPlanning  # noqa: E402
 from pymoo_hmobbpso.scenario import Scenario  # noqa: E402
@@ -178,3 +180,26 @@ def test_paths_render_with_colours(problem, X):
     assert has_colour(img, HIGHLIGHT_COLOR)
     assert has_colour(img, "#9a9a9a")  # obstacle fill
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 100  # colour map, not a blank canvas
+
+
+def test_reference_paths_are_drawn_as_computed(problem):
+    refs = reference_paths(problem)
+    assert set(refs) == {"shortest", "safest", "true-shortest"}
+    assert refs["true-shortest"].length <= refs["shortest"].length + 1e-9
+    fig = Figure()
+    ax = plot_reference_paths(problem, ax=fig.add_subplot(), paths=refs)
+    dashed = {ln.get_label().split(" (")[0]: ln for ln in ax.lines
+              if ln.get_linestyle() in ("--", ":")}
+    for name, label in (("shortest", "shortest encoded path"), ("safest", "safest encoded path"),
+                        ("true-shortest", "true shortest path")):
+        np.testing.assert_allclose(dashed[label].get_xydata(), refs[name].waypoints)
+    assert len(ax.get_legend().get_texts()) == 3
+    with pytest.raises(ValueError, match="unknown reference"):
+        reference_paths(problem, which=("fastest",))
+
+
+def test_no_reference_path_on_a_closed_map():
+    problem = PathPlanning(Scenario.builtin("walled-off"))
+    assert reference_paths(problem) == {}
+    ax = plot_reference_paths(problem, ax=Figure().add_subplot(), paths={})
+    assert ax.get_legend() is None
