@@ -72,9 +72,11 @@ def main(argv: list[str] | None = None) -> None:
         print(f"C({b}, {a}) = {Coverage(FA)(FB):.3f}")
 
     fig, axes = plt.subplots(1, 2, figsize=(13, 6))
+    lengths = np.concatenate([F[:, 0] for _, F in best.values()])
     for ax, name in zip(axes, runs, strict=True):
         X, F = best[name]
-        plot_paths(problem, X if len(X) else None, F, ax=ax, title=f"{name}: best run")
+        plot_paths(problem, X if len(X) else None, F, ax=ax, title=f"{name}: best run",
+                   clim=(lengths.min(), lengths.max()))  # one colour scale for both
     fig.savefig("compare.png", dpi=100, bbox_inches="tight")
     print("wrote compare.png")
 

@@ -142,6 +142,7 @@ def plot_paths(
     cax: Axes | None = None,
     lines: bool = False,
     title: str | None = None,
+    clim: tuple[float, float] | None = None,
 ) -> Axes:
     """Draw the map and the paths encoded by ``X``, coloured by one objective.
 
@@ -166,6 +167,9 @@ def plot_paths(
         Also draw the encoding lines (see :func:`plot_scenario`).
     title
         Axes title (the scenario's name when None).
+    clim
+        ``(low, high)`` of the colour scale (the paths' own range when None), to give
+        several plots one scale.
     """
     ax = plot_scenario(problem.scenario, ax=ax, lines=lines, problem=problem, title=title)
     if X is None or np.size(X) == 0:
@@ -179,7 +183,7 @@ def plot_paths(
         if F is None:
             F = problem.evaluate(X, return_values_of=["F"])
         values = np.atleast_2d(np.asarray(F, dtype=float))[:, objective_column(color_by)]
-        lo, hi = float(values.min()), float(values.max())
+        lo, hi = (float(values.min()), float(values.max())) if clim is None else map(float, clim)
         if hi <= lo:  # one path or all equal: still a readable colour bar
             span = max(abs(lo) * 1e-3, 1e-9)
             lo, hi = lo - span, hi + span

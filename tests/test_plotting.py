@@ -110,6 +110,13 @@ def test_plot_paths_colours_by_objective(problem, X):
     assert fig.axes[1].get_ylabel() == "safety degree"
 
 
+def test_plot_paths_shared_colour_scale(problem, X):
+    fig = Figure()
+    plot_paths(problem, X, color_by="length", ax=fig.add_subplot(), clim=(50.0, 300.0))
+    (coll,) = [c for c in fig.axes[0].collections if c.get_array() is not None]
+    assert (coll.norm.vmin, coll.norm.vmax) == (50.0, 300.0)
+
+
 def test_plot_paths_evaluates_when_f_is_missing(problem, X):
     ax = plot_paths(problem, X, color_by="smoothness", ax=Figure().add_subplot())
     (coll,) = [c for c in ax.collections if c.get_array() is not None]
