@@ -61,4 +61,5 @@ nav:
       - Reference planners: planners.md
   - Experiments:
       - Study runner: study.md
+      - Results: results.md
       - Performance: performance.md
