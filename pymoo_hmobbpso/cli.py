@@ -108,7 +108,6 @@ class Progress:
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self.start = time.perf_counter()
         self._next_report = 0
-        self.is_initialized = False
 
     def begin(self) -> None:
         """Show the empty bar before the first generation (which also compiles the kernels)."""
@@ -123,10 +122,16 @@ class Progress:
     def _show(self, gen: int, n_eval: int, front: int) -> None:
         done = min(gen / self.n_gen, 1.0)
         elapsed = time.perf_counter() - self.start
-        filled = int(round(done * self.width))
-        bar = "#" * filled + "-" * (self.width - filled)
-        text = (f"{self.label} [{bar}] {gen:>{len(str(self.n_gen))}}/{self.n_gen} gen  "
-                f"{n_eval:>6} evals  front {front:>3}  {elapsed:6.1f} s")
+        tail = (f" {gen:>{len(str(self.n_gen))}}/{self.n_gen} gen  {n_eval:>6} evals  "
+                f"front {front:>3}  {elapsed:6.1f} s")
+        label, width = self.label, self.width
+        if self.tty:  # one terminal line, or the carriage return would not redraw it
+            room = shutil.get_terminal_size((100, 24)).columns - 1 - len(tail) - 3
+            width = max(min(width, room - len(label)), 8)
+            if len(label) + width > room:
+                label = label[:max(room - width - 1, 0)] + "…"
+        filled = int(round(done * width))
+        text = f"{label} [{'#' * filled}{'-' * (width - filled)}]{tail}"
         if self.tty:
             self.stream.write("\r" + text)
             if gen >= self.n_gen:

@@ -275,6 +275,50 @@ def test_no_collision_free_path(capsys, tmp_path):
     assert "no collision-free path" in err
 
 
+class _Algo:
+    """What the progress display reads of a pymoo algorithm."""
+
+    def __init__(self, gen: int) -> None:
+        self.n_gen = gen
+        self.evaluator = type("E", (), {"n_eval": 50 * gen})()
+        self.opt = None
+
+
+def test_progress_lines_when_not_a_terminal():
+    import io
+
+    stream = io.StringIO()
+    bar = cli.Progress(200, label="HMOBBPSO on box", stream=stream)
+    bar.begin()
+    for gen in range(1, 201):
+        bar(_Algo(gen))
+    lines = stream.getvalue().splitlines()
+    assert lines[0].startswith("HMOBBPSO on box [---") and " 0/200 gen" in lines[0]
+    assert lines[-1].count("#") == bar.width and "200/200 gen" in lines[-1]
+    assert "10000 evals" in lines[-1]
+    assert 10 <= len(lines) <= 12  # about one line per tenth of the run
+
+
+def test_progress_bar_fits_a_narrow_terminal(monkeypatch):
+    import io
+
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    monkeypatch.setenv("COLUMNS", "72")
+    stream = Terminal()
+    bar = cli.Progress(1000, label="HMOBBPSO (current-to-best/1) on narrow-passage",
+                       stream=stream)
+    for gen in (0, 500, 1000):
+        bar(_Algo(gen))
+    frames = stream.getvalue().split("\r")[1:]
+    assert len(frames) == 3
+    assert all(len(f.rstrip("\n")) <= 71 for f in frames)
+    assert frames[-1].endswith("\n") and "1000/1000 gen" in frames[-1]
+    assert frames[1].startswith("HMOBBPSO")
+
+
 # ---------------------------------------------------------------------- bad input
 BAD_INPUT = [
     (["run", "-s", "no-such-map"], "neither a built-in scenario nor a file"),
