@@ -2,19 +2,14 @@
 
 A pymoo ``Algorithm`` driven by its lifecycle hooks; each hook calls the paper's steps (IV.E):
 
-=====================  =====================================================================
-hook                   steps
-=====================  =====================================================================
-``_initialize_infill``  Step 2: random swarm (evaluated by pymoo)
-``_initialize_advance`` Step 2: personal bests = swarm, :meth:`update_archives`,
-                        :meth:`select_global_best`
-``_infill``             Step 3: :meth:`update_position` (the only algorithm-specific part)
-``_advance``            Step 4 :meth:`update_archives`, Step 5 :meth:`mutate_infeasible`
-                        (mutants evaluated here, counted in ``n_eval``, and offered to the
-                        archives), Step 6 :meth:`update_personal_best` and
-                        :meth:`select_global_best`
-``_set_optimum``        ``opt`` = the feasible archive
-=====================  =====================================================================
+- ``_initialize_infill``: Step 2, a random swarm (evaluated by pymoo);
+- ``_initialize_advance``: Step 2, personal bests = swarm, :meth:`update_archives`,
+  :meth:`select_global_best`;
+- ``_infill``: Step 3, :meth:`update_position` (the only algorithm-specific part);
+- ``_advance``: Step 4 :meth:`update_archives`; Step 5 :meth:`mutate_infeasible` (mutants
+  evaluated here, counted in ``n_eval`` and offered to the archives); Step 6
+  :meth:`update_personal_best` and :meth:`select_global_best`;
+- ``_set_optimum``: ``opt`` = the feasible archive.
 
 State (all pymoo Populations): ``pop`` the swarm (with ``"V"`` for velocity swarms),
 ``pbest`` the personal bests, ``feasible_archive`` and ``infeasible_archive`` (with
@@ -50,7 +45,7 @@ from pymoo_hmobbpso.output import SwarmOutput
 from pymoo_hmobbpso.repair import VARIANTS, DERepair
 from pymoo_hmobbpso.updates import PositionUpdate
 
-__all__ = ["MultiObjectiveSwarm", "run_length", "NoFeasibleSolutionWarning"]
+__all__ = ["MultiObjectiveSwarm", "Members", "run_length", "NoFeasibleSolutionWarning"]
 
 
 class NoFeasibleSolutionWarning(UserWarning):
