@@ -308,3 +308,13 @@ def test_baselines_run_on_a_map_with_every_variant(cls):
         assert res.algorithm.evaluator.n_eval >= 15 * 50
         if res.X is not None:
             assert collision_free(problem, res.X)
+
+
+def test_any_pymoo_survival_can_be_the_feasible_archive():
+    from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
+
+    res = run(HMOBBPSO, get_problem("zdt1"), n_gen=10, feasible_survival=RankAndCrowding())
+    archive = res.algorithm.feasible_archive
+    assert 1 <= len(archive) <= 10
+    # the leader tournament needs a crowding distance on every member
+    assert not np.isnan(np.asarray(archive.get("crowding"), dtype=float)).any()
