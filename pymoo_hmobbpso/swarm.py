@@ -152,7 +152,10 @@ class MultiObjectiveSwarm(Algorithm):
         feasible one is non-empty (the paper leaves it open; default 0). While the feasible
         archive is empty every leader comes from the infeasible archive.
     sampling
-        Initial swarm (default: pymoo's ``FloatRandomSampling``, uniform in the box).
+        Initial swarm: a pymoo ``Sampling``, ``"random"`` (default: pymoo's
+        ``FloatRandomSampling``, uniform in the box, as the paper) or ``"planner"``
+        (:class:`~pymoo_hmobbpso.planners.PlannerSampling`: part of the swarm seeded with the
+        exact shortest and safest encoded paths and trade-offs between them).
     feasible_survival, infeasible_survival
         The archive operators (pymoo ``Survival``; default :class:`FeasibleArchive` and
         :class:`InfeasibleArchive`, which also offer the faster array interface ``select``).
@@ -169,14 +172,19 @@ class MultiObjectiveSwarm(Algorithm):
         variant: str | None = "rand/1",
         F: float = 0.5,
         infeasible_leader_probability: float = 0.0,
-        sampling: Sampling | None = None,
+        sampling: Sampling | str | None = None,
         feasible_survival: Survival | None = None,
         infeasible_survival: Survival | None = None,
         output: Any = None,
         **kwargs: Any,
     ) -> None:
         super().__init__(output=SwarmOutput() if output is None else output, **kwargs)
-        sampling = FloatRandomSampling() if sampling is None else sampling
+        if sampling is None:
+            sampling = FloatRandomSampling()
+        elif isinstance(sampling, str):
+            from pymoo_hmobbpso.planners import resolve_sampling  # scipy only when asked for
+
+            sampling = resolve_sampling(sampling)
         feasible_survival = FeasibleArchive() if feasible_survival is None else feasible_survival
         if infeasible_survival is None:
             infeasible_survival = InfeasibleArchive()

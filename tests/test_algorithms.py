@@ -318,3 +318,22 @@ def test_any_pymoo_survival_can_be_the_feasible_archive():
     assert 1 <= len(archive) <= 10
     # the leader tournament needs a crowding distance on every member
     assert not np.isnan(np.asarray(archive.get("crowding"), dtype=float)).any()
+
+
+@pytest.mark.parametrize("cls", [HMOBBPSO, MOLTPSO])
+def test_planner_sampling_by_name_seeds_the_swarm(cls):
+    from pymoo.operators.sampling.rnd import FloatRandomSampling
+
+    from pymoo_hmobbpso import PathPlanning, PlannerSampling, Scenario
+    from pymoo_hmobbpso.planners import shortest_encoded_path
+
+    assert isinstance(cls(sampling="random").sampling, FloatRandomSampling)
+    alg = cls(sampling="planner")
+    assert isinstance(alg.sampling, PlannerSampling)
+    with pytest.raises(ValueError, match="sampling"):
+        cls(sampling="grid")
+    problem = PathPlanning(Scenario.builtin("paper-exp1"))
+    res = minimize(problem, alg, ("n_gen", 1), seed=3)
+    # the first generation already holds the exact shortest encoded path, collision-free
+    best = shortest_encoded_path(problem)
+    assert res.F is not None and res.F[:, 0].min() <= best.length + 1e-9
