@@ -689,6 +689,12 @@ def run_study(out: str | Path = "study-out", maps: str | Iterable[str] = DEFAULT
                 _run_serial(tasks, on_done)
         except KeyboardInterrupt:
             summary.interrupted = True
+            # a Ctrl-C may land between storing a run and counting it: count what is on disk
+            counted = set(summary.executed)
+            for spec, _ in tasks:
+                if spec.relpath not in counted and spec.relpath not in summary.failed and \
+                        _run_state(out / spec.relpath, spec, digests[spec.map]) == "done":
+                    summary.executed.append(spec.relpath)
         finally:
             bar.close()
             summary.wall_s = time.perf_counter() - t0
