@@ -8,7 +8,9 @@ Three questions a user of a heuristic planner asks, answered exactly:
   is exact on the grid because the length is a sum of per-segment costs and feasibility is
   per segment; a convex refinement then removes the grid (see below).
 * :func:`safest_encoded_path` -- the largest achievable minimum clearance (the best safety
-  degree exp(-alpha d)), by a bottleneck (max-min) DP, refined on shrinking local grids.
+  degree exp(-alpha d)), by a bottleneck (max-min) DP, refined on shrinking local grids
+  and by a continuous max-min polish.
+* :func:`tradeoff_encoded_paths` -- grid paths along the length-clearance trade-off.
 * :func:`shortest_path` -- the shortest path with no encoding restriction: a visibility
   graph over the obstacle corners and Dijkstra. The physical lower bound on length.
 
@@ -86,6 +88,8 @@ class PlannedPath:
         What the DP found on the grid before refinement (length or clearance), for reference.
     resolution : int or None
         K, the grid values per line of the DP (None for the visibility graph).
+    F : (3,) array or None
+        The problem's objectives (length, smoothness, safety) of ``x``; None without ``x``.
     """
 
     x: np.ndarray | None
@@ -877,7 +881,8 @@ def shortest_path(scenario: Scenario) -> PlannedPath:
     (shapely's exact predicates); Dijkstra (scipy) on it. Touching is allowed here, so the
     length is the infimum of collision-free path lengths: a valid lower bound for every
     planner, attained by no path the evaluator accepts when the optimum touches a corner.
-    ``x`` is None; ``clearance`` is measured on the returned polyline (usually 0).
+    ``x`` is None; ``clearance`` is measured on the returned polyline (usually 0). A
+    :class:`PathPlanning` is accepted in place of its scenario.
 
     Raises :class:`NoPathError` when start and target are not connected.
     """

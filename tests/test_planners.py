@@ -86,6 +86,13 @@ def test_refined_shortest_does_not_depend_on_the_grid():
     assert min(grid) - lengths[0] > 1e-3  # the grid alone is visibly worse
 
 
+def test_refined_shortest_on_a_builtin_map_does_not_depend_on_the_grid():
+    problem = PathPlanning(Scenario.builtin("paper-exp2"))
+    a, b = (shortest_encoded_path(problem, resolution=K) for K in (100, 400))
+    assert a.grid_value - b.grid_value > 0.5  # the grids disagree ...
+    assert abs(a.length - b.length) < 1e-6  # ... the refined optimum does not
+
+
 def test_refined_safest_does_not_depend_on_the_grid():
     problem = PathPlanning(small_map(), n_lines=4, wall_clearance=True)
     clr = [safest_encoded_path(problem, resolution=K).clearance for K in (30, 60, 120)]
@@ -280,6 +287,7 @@ def test_planner_sampling_in_nsga2_and_in_the_swarm():
     np.testing.assert_array_equal(runs[0].F, runs[1].F)
     assert runs[0].F[:, 0].min() == pytest.approx(opt, abs=1e-9)
     assert swarm.F[:, 0].min() == pytest.approx(opt, abs=1e-9)
+    assert isinstance(HMOBBPSO(sampling="planner").sampling, PlannerSampling)
 
 
 def test_resolve_sampling():
