@@ -62,4 +62,5 @@ nav:
   - Experiments:
       - Study runner: study.md
       - Results: results.md
+      - Quality against the optimum: quality.md
       - Performance: performance.md

@@ -26,6 +26,8 @@ _EXPORTS = {
     "safest_encoded_path": "planners",
     "shortest_path": "planners",
     "PlannerSampling": "planners",
+    "NoPathError": "planners",
+    "tradeoff_encoded_paths": "planners",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]
