@@ -80,7 +80,8 @@ def test_each_algorithm_is_the_engine_with_its_update(cls, update):
         ({"variant": "best/2"}, "variant must be one of 'rand/1', 'rand/2', 'current-to-best/1'"),
         ({"F": 0.0}, r"F \(the DE scale factor\) must be a finite number > 0"),
         ({"infeasible_leader_probability": 1.5}, "infeasible_leader_probability must be a"),
-        ({"sampling": "random"}, "sampling must be a pymoo Sampling"),
+        ({"sampling": "sobol"}, "sampling must be 'random', 'planner' or a pymoo Sampling"),
+        ({"sampling": 3}, "sampling must be a pymoo Sampling"),
     ],
 )
 @pytest.mark.parametrize("cls", [HMOBBPSO, MOLTPSO])
