@@ -24,6 +24,7 @@ from typing import IO, Any, NoReturn
 import numpy as np
 
 from pymoo_hmobbpso import __version__
+from pymoo_hmobbpso.registry import ALGORITHMS, VARIANTS
 from pymoo_hmobbpso.scenario import Scenario, ScenarioError
 
 __all__ = ["main", "build_parser", "CLIError", "front_table", "reference_table", "front_json",
@@ -36,8 +37,8 @@ EXIT_USAGE = 2
 #: Exit code of a run that found no collision-free path.
 EXIT_NO_PATH = 3
 
-ALGORITHM_CHOICES = ("hmobbpso", "mocpso", "molpso", "moltpso", "nsga2")
-VARIANT_CHOICES = ("rand/1", "rand/2", "current-to-best/1")
+ALGORITHM_CHOICES = ALGORITHMS  # the one registry of names
+VARIANT_CHOICES = VARIANTS
 
 
 class CLIError(Exception):

@@ -34,13 +34,11 @@ from pymoo_hmobbpso.plotting import (
     reference_paths,
 )
 from pymoo_hmobbpso.problem import PathPlanning
-from pymoo_hmobbpso.registry import DISPLAY_NAMES, uses_variant
+from pymoo_hmobbpso.registry import ALGORITHMS, DISPLAY_NAMES, VARIANTS, uses_variant
 from pymoo_hmobbpso.scenario import Scenario, ScenarioError
 
 __all__ = ["PlannerWindow"]
 
-ALGORITHMS = ("hmobbpso", "mocpso", "molpso", "moltpso", "nsga2")
-VARIANTS = ("rand/1", "rand/2", "current-to-best/1")
 HINT = ("click a front point or a path to see it;\n"
         "hold s or t and click the map to move S or T")
 
