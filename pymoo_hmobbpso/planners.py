@@ -381,6 +381,19 @@ def _y_of(L: _Lattice, idx: np.ndarray) -> np.ndarray:
 
 
 # ============================================================== homotopy refinement
+def _encoded_length(y: np.ndarray, dx: np.ndarray) -> float:
+    """Length of the encoded path with inner y' values ``y`` and x' steps ``dx``."""
+    dy = np.diff(np.r_[0.0, y, 0.0])
+    return float(np.sqrt(dx * dx + dy * dy).sum())
+
+
+def _encoded_length_grad(y: np.ndarray, dx: np.ndarray) -> np.ndarray:
+    """Gradient of :func:`_encoded_length` with respect to ``y``."""
+    dy = np.diff(np.r_[0.0, y, 0.0])
+    r = dy / np.sqrt(dx * dx + dy * dy)
+    return r[:-1] - r[1:]
+
+
 def _refine_shortest(problem: PathPlanning, cor: _Corridors, y0: np.ndarray,
                      sides: np.ndarray) -> np.ndarray | None:
     """Minimum length in the homotopy class ``sides`` (a convex program), verified.
@@ -391,13 +404,10 @@ def _refine_shortest(problem: PathPlanning, cor: _Corridors, y0: np.ndarray,
     scale = max(1.0, problem.st_length)
 
     def f(y):
-        dy = np.diff(np.r_[0.0, y, 0.0])
-        return float(np.sqrt(dx * dx + dy * dy).sum())
+        return _encoded_length(y, dx)
 
     def grad(y):
-        dy = np.diff(np.r_[0.0, y, 0.0])
-        r = dy / np.sqrt(dx * dx + dy * dy)
-        return r[:-1] - r[1:]
+        return _encoded_length_grad(y, dx)
 
     bounds = list(zip(problem.xl, problem.xu, strict=True))
     for margin in (1e-9, 1e-8, 1e-7, 1e-6):
@@ -731,13 +741,10 @@ def _shorten_keeping_clearance(problem: PathPlanning, y_full: np.ndarray,
     dx = np.diff(problem.all_x)
 
     def f(y):
-        dy = np.diff(np.r_[0.0, y, 0.0])
-        return float(np.sqrt(dx * dx + dy * dy).sum())
+        return _encoded_length(y, dx)
 
     def grad(y):
-        dy = np.diff(np.r_[0.0, y, 0.0])
-        r = dy / np.sqrt(dx * dx + dy * dy)
-        return r[:-1] - r[1:]
+        return _encoded_length_grad(y, dx)
 
     cons = [{"type": "ineq", "fun": lambda y: model.pieces(y)[0] - floor,
              "jac": lambda y: model.pieces(y)[1]}]

@@ -87,20 +87,11 @@ def _agree(A, B, polys):
             assert d[i] == 0.0
 
 
+@pytest.mark.parametrize("polygons", [convex_polygon, star_polygon], ids=["convex", "nonconvex"])
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data())
-def test_segments_match_shapely_convex(data):
-    polys = data.draw(st.lists(convex_polygon(), min_size=1, max_size=4))
-    segs = [data.draw(degenerate_segment(polys[i % len(polys)])) for i in range(12)]
-    A = np.array([s[0] for s in segs])
-    B = np.array([s[1] for s in segs])
-    _agree(A, B, polys)
-
-
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(data=st.data())
-def test_segments_match_shapely_nonconvex(data):
-    polys = data.draw(st.lists(star_polygon(), min_size=1, max_size=3))
+def test_segments_match_shapely(polygons, data):
+    polys = data.draw(st.lists(polygons(), min_size=1, max_size=4))
     segs = [data.draw(degenerate_segment(polys[i % len(polys)])) for i in range(12)]
     A = np.array([s[0] for s in segs])
     B = np.array([s[1] for s in segs])
