@@ -3,6 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-dev
+RUN    := $(VENV)/.installed
 
 .PHONY: demo test lint bench docs clean
 
@@ -10,11 +11,15 @@ $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 
+$(RUN): $(PY) pyproject.toml
+	$(PY) -m pip install --quiet -e .
+	touch $(RUN)
+
 $(STAMP): $(PY) pyproject.toml
 	$(PY) -m pip install --quiet -e ".[dev]"
-	touch $(STAMP)
+	touch $(RUN) $(STAMP)
 
-demo: $(STAMP)
+demo: $(RUN)
 	MPLBACKEND=Agg $(PY) -m pymoo_hmobbpso demo --out demo-out
 
 test: $(STAMP)
