@@ -34,16 +34,21 @@ class ScenarioError(ValueError):
     """A scenario (or a scenario file) is invalid; the message says which item and why."""
 
 
-def _as_point(value: Any, what: str) -> np.ndarray:
+def _finite_vector(value: Any, n: int, what: str, form: str, item: str) -> np.ndarray:
+    """``value`` as a finite float array of shape (n,), or a ScenarioError naming ``what``."""
     try:
-        p = np.asarray(value, dtype=float)
+        v = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise ScenarioError(f"{what} must be a pair of numbers (x, y), got {value!r}") from exc
-    if p.shape != (2,):
-        raise ScenarioError(f"{what} must be a pair of numbers (x, y), got {value!r}")
-    if not np.all(np.isfinite(p)):
-        raise ScenarioError(f"{what} has a non-finite coordinate (NaN or inf): {value!r}")
-    return p
+        raise ScenarioError(f"{what} must be {form}, got {value!r}") from exc
+    if v.shape != (n,):
+        raise ScenarioError(f"{what} must be {form}, got {value!r}")
+    if not np.all(np.isfinite(v)):
+        raise ScenarioError(f"{what} has a non-finite {item} (NaN or inf): {value!r}")
+    return v
+
+
+def _as_point(value: Any, what: str) -> np.ndarray:
+    return _finite_vector(value, 2, what, "a pair of numbers (x, y)", "coordinate")
 
 
 def _as_ring(value: Any, what: str) -> np.ndarray:
@@ -144,14 +149,7 @@ class Scenario:
     # ------------------------------------------------------------------ validation
     @staticmethod
     def _check_bounds(bounds: Sequence[float]) -> tuple[float, float, float, float]:
-        try:
-            b = np.asarray(bounds, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise ScenarioError(f"bounds must be (xmin, ymin, xmax, ymax), got {bounds!r}") from exc
-        if b.shape != (4,):
-            raise ScenarioError(f"bounds must be (xmin, ymin, xmax, ymax), got {bounds!r}")
-        if not np.all(np.isfinite(b)):
-            raise ScenarioError(f"bounds has a non-finite value (NaN or inf): {bounds!r}")
+        b = _finite_vector(bounds, 4, "bounds", "(xmin, ymin, xmax, ymax)", "value")
         if not (b[0] < b[2] and b[1] < b[3]):
             raise ScenarioError(
                 f"bounds must satisfy xmin < xmax and ymin < ymax, got {tuple(b.tolist())}"

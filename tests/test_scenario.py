@@ -54,6 +54,7 @@ def test_attributes_keep_the_input():
          r"obstacle 1 lies entirely outside the workspace bounds"),
         (dict(bounds=(0, 0, -1, 100)), r"xmin < xmax"),
         (dict(bounds=(0, 0, 100)), r"bounds must be \(xmin, ymin, xmax, ymax\)"),
+        (dict(bounds=(0, 0, math.inf, 100)), r"bounds has a non-finite value"),
         (dict(robot_radius=-1), r"robot_radius must be finite and >= 0"),
         (dict(robot_radius=float("nan")), r"robot_radius must be finite and >= 0"),
         (dict(start=(1, 2, 3)), r"start must be a pair of numbers"),
