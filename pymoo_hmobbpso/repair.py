@@ -107,26 +107,6 @@ class DERepair(Repair):
         out[rows] = np.clip(trial, xl, xu)
         return out, mutated
 
-    def _do(
-        self,
-        problem: Any,
-        X: np.ndarray,
-        cv: np.ndarray | None = None,
-        archive_X: np.ndarray | None = None,
-        archive_crowding: np.ndarray | None = None,
-        random_state: np.random.Generator | None = None,
-        **kwargs: Any,
-    ) -> np.ndarray:
-        """pymoo's array interface: the repaired positions (unchanged without cv or archive)."""
-        if cv is None or archive_X is None:
-            return X
-        if random_state is None:
-            random_state = np.random.default_rng()
-        if archive_crowding is None:
-            archive_crowding = np.zeros(len(archive_X))
-        xl, xu = problem.bounds()
-        return self.mutate(X, cv, archive_X, archive_crowding, xl, xu, random_state)[0]
-
     @default_random_state
     def do(
         self,
@@ -141,7 +121,8 @@ class DERepair(Repair):
         ``pop`` must be evaluated (its CV drives eq. 9). ``archive`` is the feasible archive
         (a Population carrying ``"crowding"``); without it, ``kwargs["algorithm"]``'s
         ``feasible_archive`` is used. The new members carry the key ``"mutated"`` = True, so
-        ``Evaluator.eval`` evaluates (and counts) exactly them.
+        ``Evaluator.eval`` evaluates (and counts) exactly them. This replaces pymoo's
+        ``Repair.do`` as a whole (whose ``_do`` would see positions without their CV).
         """
         if archive is None:
             archive = getattr(kwargs.get("algorithm"), "feasible_archive", None)
