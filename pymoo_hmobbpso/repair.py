@@ -36,6 +36,23 @@ def _is_real(value: object) -> bool:
     return isinstance(value, Real) and not isinstance(value, bool)
 
 
+def check_variant(variant: object, allow_none: bool = False) -> str | None:
+    """``variant`` if it names a DE variant (or is None and ``allow_none``); else ValueError."""
+    if variant is None and allow_none:
+        return None
+    if variant not in VARIANTS:
+        allowed = ", ".join(repr(v) for v in VARIANTS) + (" or None" if allow_none else "")
+        raise ValueError(f"variant must be one of {allowed}; got {variant!r}")
+    return variant
+
+
+def check_scale_factor(F: object) -> float:
+    """``F`` as a float if it is a finite number > 0; else ValueError."""
+    if not _is_real(F) or not np.isfinite(F) or F <= 0:
+        raise ValueError(f"F (the DE scale factor) must be a finite number > 0; got {F!r}")
+    return float(F)
+
+
 def mutation_probability(cv: np.ndarray) -> np.ndarray:
     """Eq. 9: ``tanh(cv)``, 0 for feasible particles and approaching 1 as cv grows."""
     return np.tanh(np.maximum(np.asarray(cv, dtype=float), 0.0))
@@ -46,13 +63,8 @@ class DERepair(Repair):
 
     def __init__(self, variant: str = "rand/1", F: float = 0.5) -> None:
         super().__init__()
-        if variant not in VARIANTS:
-            allowed = ", ".join(repr(v) for v in VARIANTS)
-            raise ValueError(f"variant must be one of {allowed}; got {variant!r}")
-        if not _is_real(F) or not np.isfinite(F) or F <= 0:
-            raise ValueError(f"F (the DE scale factor) must be a finite number > 0; got {F!r}")
-        self.variant = variant
-        self.F = float(F)
+        self.variant = check_variant(variant)
+        self.F = check_scale_factor(F)
 
     @property
     def n_required(self) -> int:

@@ -42,7 +42,7 @@ from pymoo.termination.max_gen import MaximumGenerationTermination
 from pymoo_hmobbpso.archives import FeasibleArchive, InfeasibleArchive, binary_tournament
 from pymoo_hmobbpso.domination import constrained_relation, crowding_distance
 from pymoo_hmobbpso.output import SwarmOutput
-from pymoo_hmobbpso.repair import VARIANTS, DERepair
+from pymoo_hmobbpso.repair import DERepair, check_scale_factor, check_variant
 from pymoo_hmobbpso.updates import PositionUpdate
 
 __all__ = ["MultiObjectiveSwarm", "Members", "run_length", "NoFeasibleSolutionWarning"]
@@ -196,11 +196,8 @@ class MultiObjectiveSwarm(Algorithm):
         self.infeasible_archive_size = _check_int(
             "infeasible_archive_size", infeasible_archive_size, 1
         )
-        if variant is not None and variant not in VARIANTS:
-            allowed = ", ".join(repr(v) for v in VARIANTS)
-            raise ValueError(f"variant must be one of {allowed} or None; got {variant!r}")
-        if not isinstance(F, Real) or isinstance(F, bool) or not np.isfinite(F) or F <= 0:
-            raise ValueError(f"F (the DE scale factor) must be a finite number > 0; got {F!r}")
+        variant = check_variant(variant, allow_none=True)
+        F = check_scale_factor(F)
         for name, survival in (
             ("feasible_survival", feasible_survival),
             ("infeasible_survival", infeasible_survival),
@@ -210,7 +207,7 @@ class MultiObjectiveSwarm(Algorithm):
         if not isinstance(sampling, Sampling):
             raise ValueError(f"sampling must be a pymoo Sampling; got {sampling!r}")
         self.variant = variant
-        self.F = float(F)
+        self.F = F
         self.repair = None if variant is None else DERepair(variant=variant, F=F)
         self.infeasible_leader_probability = _check_probability(
             "infeasible_leader_probability", infeasible_leader_probability
