@@ -40,7 +40,7 @@ def check_variant(variant: object, allow_none: bool = False) -> str | None:
     """``variant`` if it names a DE variant (or is None and ``allow_none``); else ValueError."""
     if variant is None and allow_none:
         return None
-    if variant not in VARIANTS:
+    if not isinstance(variant, str) or variant not in VARIANTS:  # a list is not hashable
         allowed = ", ".join(repr(v) for v in VARIANTS) + (" or None" if allow_none else "")
         raise ValueError(f"variant must be one of {allowed}; got {variant!r}")
     return variant

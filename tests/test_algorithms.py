@@ -78,6 +78,7 @@ def test_each_algorithm_is_the_engine_with_its_update(cls, update):
         ({"archive_size": 0}, "archive_size must be an integer >= 1"),
         ({"infeasible_archive_size": -1}, "infeasible_archive_size must be an integer >= 1"),
         ({"variant": "best/2"}, "variant must be one of 'rand/1', 'rand/2', 'current-to-best/1'"),
+        ({"variant": ["rand/1"]}, "variant must be one of"),
         ({"F": 0.0}, r"F \(the DE scale factor\) must be a finite number > 0"),
         ({"infeasible_leader_probability": 1.5}, "infeasible_leader_probability must be a"),
         ({"sampling": "sobol"}, "sampling must be 'random', 'planner' or a pymoo Sampling"),

@@ -28,6 +28,7 @@ def test_is_a_pymoo_repair():
     ("kwargs", "match"),
     [
         ({"variant": "best/1"}, "variant must be one of 'rand/1', 'rand/2', 'current-to-best/1'"),
+        ({"variant": ["rand/1"]}, "variant must be one of"),
         ({"F": 0}, "F .* > 0"),
         ({"F": -0.5}, "F .* > 0"),
         ({"F": float("nan")}, "F"),
