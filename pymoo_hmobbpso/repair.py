@@ -91,12 +91,14 @@ class DERepair(Repair):
         cv = np.asarray(cv, dtype=float).reshape(-1)
         out = X.copy()
         n_a = 0 if archive_X is None else len(archive_X)
+        if n_a < self.n_required:  # too few members: skipped, nothing drawn
+            return out, np.zeros(len(X), dtype=bool)
 
-        # one uniform per particle, drawn whatever happens, as in the paper's Fig. 2
+        # one uniform per particle, feasible or not, as in the paper's Fig. 2
         u = random_state.random(len(X))
         mutated = (cv > 0.0) & (u <= mutation_probability(cv))
-        if n_a < self.n_required or not mutated.any():
-            return out, np.zeros(len(X), dtype=bool)
+        if not mutated.any():
+            return out, mutated
 
         A = np.asarray(archive_X, dtype=float)
         rows = np.flatnonzero(mutated)

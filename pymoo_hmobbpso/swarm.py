@@ -357,10 +357,9 @@ class MultiObjectiveSwarm(Algorithm):
         so a repair that finds a feasible solution is never lost.
         """
         self.n_mutated = 0
-        archive = self._feasible
-        if self.repair is None or len(archive) < self.repair.n_required:
+        if self.repair is None:
             return
-        swarm = self._swarm
+        swarm, archive = self._swarm, self._feasible
         X, mutated = self.repair.mutate(
             swarm.X, swarm.cv, archive.X, archive.crowding, self.xl, self.xu, self.random_state
         )

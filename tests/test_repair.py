@@ -117,6 +117,11 @@ def test_skipped_while_the_archive_is_too_small(variant, needed):
     X = np.zeros((10, 4))
     _, mutated = mutate(variant, X, np.full(10, SURE), np.eye(4)[: needed - 1])
     assert not mutated.any()
+    rng = np.random.default_rng(0)
+    state = rng.bit_generator.state
+    A = np.eye(4)[: needed - 1]
+    DERepair(variant).mutate(X, np.full(10, SURE), A, np.zeros(len(A)), *WIDE, rng)
+    assert rng.bit_generator.state == state  # a skipped repair draws nothing
     _, mutated = mutate(variant, X, np.full(10, SURE), np.eye(4)[:needed])
     assert mutated.all()
 
