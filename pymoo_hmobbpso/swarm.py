@@ -117,6 +117,14 @@ class Members:
         """The members at ``idx`` (indices or a boolean mask)."""
         return Members(self.pop[idx], self.X[idx], self.F[idx], self.cv[idx])
 
+    def replaced(self, mask: np.ndarray, new: Members) -> Members:
+        """A copy in which the rows at the boolean ``mask`` are ``new``'s (one per True)."""
+        pop = self.pop.copy()
+        pop[mask] = new.pop
+        X, F, cv = self.X.copy(), self.F.copy(), self.cv.copy()
+        X[mask], F[mask], cv[mask] = new.X, new.F, new.cv
+        return Members(pop, X, F, cv)
+
     def concat(self, other: Members) -> Members:
         """These members followed by ``other``'s."""
         if len(self) == 0:
@@ -371,12 +379,7 @@ class MultiObjectiveSwarm(Algorithm):
         mutants.set("n_gen", self.n_gen)
         self.evaluator.eval(self.problem, mutants, algorithm=self)
         mutants = Members(mutants)
-
-        pop = swarm.pop.copy()
-        pop[mutated] = mutants.pop
-        F, cv = swarm.F.copy(), swarm.cv.copy()
-        F[mutated], cv[mutated] = mutants.F, mutants.cv
-        self._set_swarm(Members(pop, X, F, cv))
+        self._set_swarm(swarm.replaced(mutated, mutants))
         self.n_mutated = int(mutated.sum())
         self.update_archives(mutants)
 
@@ -387,15 +390,7 @@ class MultiObjectiveSwarm(Algorithm):
         coin = self.random_state.random(len(rel)) < 0.5
         replace = (rel > 0) | ((rel == 0) & coin)
         if replace.any():
-            pop = pbest.pop.copy()
-            pop[replace] = swarm.pop[replace]
-            X, F, cv = pbest.X.copy(), pbest.F.copy(), pbest.cv.copy()
-            X[replace], F[replace], cv[replace] = (
-                swarm.X[replace],
-                swarm.F[replace],
-                swarm.cv[replace],
-            )
-            self._pbest = Members(pop, X, F, cv)
+            self._pbest = pbest.replaced(replace, swarm.take(replace))
 
     def select_global_best(self) -> None:
         """Step 6b: each particle's leader by a crowding tournament in an archive (IV.C).
