@@ -41,11 +41,13 @@ REF = 1.1
 #: Significance level of the rank-sum test.
 ALPHA = 0.05
 REFERENCE = "hmobbpso"
-#: The paper's table of each (map, variant); variant None is its C-metric table.
+#: The paper's S(M, r) and SP table of each (map, variant).
 PAPER_TABLES = {("paper-exp1", "rand/1"): 2, ("paper-exp1", "rand/2"): 3,
-                ("paper-exp1", "current-to-best/1"): 4, ("paper-exp1", None): 5,
+                ("paper-exp1", "current-to-best/1"): 4,
                 ("paper-exp2", "rand/1"): 6, ("paper-exp2", "rand/2"): 7,
-                ("paper-exp2", "current-to-best/1"): 8, ("paper-exp2", None): 9}
+                ("paper-exp2", "current-to-best/1"): 8}
+#: The paper's C-metric table of each map.
+PAPER_C_TABLES = {"paper-exp1": 5, "paper-exp2": 9}
 OBJ_NAMES = ("length", "smoothness", "safety")
 
 
@@ -478,8 +480,7 @@ def make_report(out: str | Path, figures: bool = True) -> Path:
                [[n, _vec(r["ideal"]), _vec(r["nadir"]), _vec(r["ref"]), r["n_points"]]
                 for n, r in refs.items()])]
 
-    def paper(name: str, variant: str | None) -> str:
-        no = PAPER_TABLES.get((name, variant))
+    def paper(no: int | None) -> str:
         return f" (the paper's Table {no})" if no else ""
 
     for name in m["maps"]:
@@ -489,7 +490,7 @@ def make_report(out: str | Path, figures: bool = True) -> Path:
             slug = f"{name}-{_slug(variant)}"
             what = f"DE/{variant}" if variant else "all runs"
             order = sorted(table, key=lambda t: -t["hv_mean"])
-            md += [f"### S(M, r) and SP, {what}{paper(name, variant)}", "",
+            md += [f"### S(M, r) and SP, {what}{paper(PAPER_TABLES.get((name, variant)))}", "",
                    _md(HV_HEADERS, _hv_rows_md(table)),
                    "Order by average S(M, r): "
                    + " > ".join(t["algorithm"] for t in order) + ".", ""]
@@ -505,7 +506,7 @@ def make_report(out: str | Path, figures: bool = True) -> Path:
             headers = ["", *[f"DE/{v}" for v in variants]]
             best = [[c["pair"], *[_fmt(c[v]["best"], 3) for v in variants]] for c in cov]
             mean = [[c["pair"], *[_fmt(c[v]["mean"], 3) for v in variants]] for c in cov]
-            md += [f"### C metric{paper(name, None)}", "",
+            md += [f"### C metric{paper(PAPER_C_TABLES.get(name))}", "",
                    "Between the runs with maximal S(M, r) (the paper's choice):", "",
                    _md(headers, best),
                    "Mean over all pairs of runs (seed i of the first, seed j of the second; "

@@ -172,6 +172,17 @@ def test_a_map_without_any_feasible_path(tmp_path):
     assert "n/a" in md and "nan" not in md.lower()
 
 
+def test_a_study_without_variants_names_no_paper_table(tmp_path):
+    # NSGA-II alone has no DE variant: its one S(M, r) table is none of the paper's, and
+    # above all not Table 5, the C-metric table of paper-exp1
+    out = tmp_path / "nsga2"
+    run_study(out, maps=["paper-exp1"], algorithms=["nsga2"], variants=[], runs=1, n_gen=2,
+              pop_size=10, progress=False, jobs=1)
+    md = make_report(out, figures=False).read_text()
+    assert "### S(M, r) and SP, all runs\n" in md
+    assert "the paper's Table" not in md and "C metric" not in md.split("## Definitions")[0]
+
+
 def test_nothing_to_report(tmp_path):
     with pytest.raises(ReportError, match="no study.json"):
         make_report(tmp_path)
