@@ -26,16 +26,12 @@ import time
 import warnings
 
 import numpy as np
-from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.indicators.hv import HV
 from pymoo.optimize import minimize
 
-from pymoo_hmobbpso.algorithms import HMOBBPSO, MOCPSO, MOLPSO, MOLTPSO
 from pymoo_hmobbpso.problem import PathPlanning
-from pymoo_hmobbpso.repair import VARIANTS
+from pymoo_hmobbpso.registry import DISPLAY_NAMES, SWARMS, VARIANTS, make_algorithm
 from pymoo_hmobbpso.scenario import Scenario
-
-SWARMS = {"HMOBBPSO": HMOBBPSO, "MOCPSO": MOCPSO, "MOLPSO": MOLPSO, "MOLTPSO": MOLTPSO}
 
 
 def timed_run(problem, algorithm, termination, seed):
@@ -52,19 +48,19 @@ def timed_run(problem, algorithm, termination, seed):
 def bench_map(name: str, variant: str, seeds: int, n_gen: int, pop_size: int) -> None:
     problem = PathPlanning(Scenario.builtin(name))
     # compile the kernels and warm caches before any timing
-    timed_run(problem, NSGA2(pop_size=pop_size), ("n_gen", 3), 1)
-    timed_run(problem, HMOBBPSO(pop_size=pop_size, variant=variant), ("n_gen", 3), 1)
+    timed_run(problem, make_algorithm("nsga2", pop_size=pop_size), ("n_gen", 3), 1)
+    timed_run(problem, make_algorithm("hmobbpso", variant, pop_size=pop_size), ("n_gen", 3), 1)
 
     budget = pop_size * n_gen
     rows: dict[str, list] = {}
     for seed in range(1, seeds + 1):
         rows.setdefault(("NSGA-II", "gen"), []).append(
-            timed_run(problem, NSGA2(pop_size=pop_size), ("n_gen", n_gen), seed)
+            timed_run(problem, make_algorithm("nsga2", pop_size=pop_size), ("n_gen", n_gen), seed)
         )
-        for label, cls in SWARMS.items():
+        for key in SWARMS:
             for setting, termination in (("gen", ("n_gen", n_gen)), ("eval", ("n_eval", budget))):
-                algorithm = cls(pop_size=pop_size, variant=variant)
-                rows.setdefault((label, setting), []).append(
+                algorithm = make_algorithm(key, variant, pop_size=pop_size)
+                rows.setdefault((DISPLAY_NAMES[key], setting), []).append(
                     timed_run(problem, algorithm, termination, seed)
                 )
 

@@ -24,13 +24,10 @@ import numpy as np
 import shapely
 from pymoo.optimize import minimize
 
-from pymoo_hmobbpso.algorithms import HMOBBPSO, MOCPSO, MOLPSO, MOLTPSO
 from pymoo_hmobbpso.problem import PathPlanning
-from pymoo_hmobbpso.repair import VARIANTS
+from pymoo_hmobbpso.registry import SWARMS, VARIANTS, make_algorithm
 from pymoo_hmobbpso.scenario import Scenario
 from pymoo_hmobbpso.swarm import NoFeasibleSolutionWarning
-
-ALGORITHMS = {"hmobbpso": HMOBBPSO, "mocpso": MOCPSO, "molpso": MOLPSO, "moltpso": MOLTPSO}
 
 
 def verified_collision_free(problem: PathPlanning, X: np.ndarray) -> bool:
@@ -42,12 +39,12 @@ def verified_collision_free(problem: PathPlanning, X: np.ndarray) -> bool:
 
 
 def run_once(
-    problem: PathPlanning, cls: type, variant: str, seed: int, n_gen: int, pop_size: int
+    problem: PathPlanning, algo: str, variant: str, seed: int, n_gen: int, pop_size: int
 ) -> tuple[str, int]:
     """('ok' | 'empty' | 'bad', n_eval) of one run: verified archive, no archive, or a collision."""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", NoFeasibleSolutionWarning)
-        algorithm = cls(pop_size=pop_size, variant=variant)
+        algorithm = make_algorithm(algo, variant, pop_size=pop_size)
         res = minimize(problem, algorithm, ("n_gen", n_gen), seed=seed)
     n_eval = res.algorithm.evaluator.n_eval
     if res.X is None:
@@ -59,7 +56,7 @@ def run_once(
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--maps", nargs="+", default=Scenario.builtin_names())
-    ap.add_argument("--algorithms", nargs="+", default=list(ALGORITHMS), choices=list(ALGORITHMS))
+    ap.add_argument("--algorithms", nargs="+", default=list(SWARMS), choices=list(SWARMS))
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     ap.add_argument("--seeds", type=int, default=30)
     ap.add_argument("--gens", type=int, default=200)
@@ -81,7 +78,7 @@ def main() -> None:
                 t0 = time.perf_counter()
                 for seed in range(1, args.seeds + 1):
                     outcome, _ = run_once(
-                        problem, ALGORITHMS[algo], variant, seed, args.gens, args.pop_size
+                        problem, algo, variant, seed, args.gens, args.pop_size
                     )
                     counts[outcome] += 1
                 dt = (time.perf_counter() - t0) / args.seeds
