@@ -113,8 +113,9 @@ class VelocityUpdate(PositionUpdate):
         velocity_clamp: float = 0.5,
     ) -> None:
         for name, value in (("w", w), ("c1", c1), ("c2", c2)):
-            parts = value if isinstance(value, tuple) else (value,)
-            if len(parts) != (2 if isinstance(value, tuple) else 1) or not all(
+            pair = isinstance(value, tuple)
+            parts = value if pair else (value,)
+            if (pair and len(value) != 2) or not all(
                 isinstance(p, Real) and not isinstance(p, bool) and np.isfinite(p) for p in parts
             ):
                 raise ValueError(
