@@ -31,7 +31,14 @@ import numpy as np
 
 from pymoo_hmobbpso.indicators import Coverage, Spacing
 from pymoo_hmobbpso.registry import ALGORITHMS, DISPLAY_NAMES, VARIANTS
-from pymoo_hmobbpso.study import CorruptRunFile, RunSpec, StudyError, load_manifest, load_run
+from pymoo_hmobbpso.study import (
+    CorruptRunFile,
+    RunSpec,
+    StudyError,
+    load_manifest,
+    load_run,
+    variant_slug,
+)
 
 __all__ = ["make_report", "load_study", "reference_points", "run_indicators", "hv_table",
            "coverage_table", "compare_hv", "StudyData", "ReportError", "REF", "ALPHA"]
@@ -290,10 +297,6 @@ def _csv(path: Path, headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> N
                         else repr(c) if isinstance(c, float) else c for c in r])
 
 
-def _slug(variant: str | None) -> str:
-    return (variant or "none").replace("/", "").replace("-", "")
-
-
 HV_HEADERS = ("Algorithm", "Maximum S(M,r)", "Minimum S(M,r)", "Average S(M,r)", "Std",
               "vs HMOBBPSO", "SP (best run)", "SP_n (best run)", "mean SP_n", "feasible runs")
 
@@ -487,7 +490,7 @@ def make_report(out: str | Path, figures: bool = True) -> Path:
         md += [f"## {name} (F = {m['maps'][name]['F']:g})", ""]
         for variant in variant_list:
             table = hv_table(rows, data, name, variant)
-            slug = f"{name}-{_slug(variant)}"
+            slug = f"{name}-{variant_slug(variant)}"
             what = f"DE/{variant}" if variant else "all runs"
             order = sorted(table, key=lambda t: -t["hv_mean"])
             md += [f"### S(M, r) and SP, {what}{paper(PAPER_TABLES.get((name, variant)))}", "",

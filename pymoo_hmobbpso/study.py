@@ -83,6 +83,11 @@ class StudyInterrupted(KeyboardInterrupt):
 
 
 # --------------------------------------------------------------------------- runs
+def variant_slug(variant: str | None) -> str:
+    """A DE variant in file names: ``current-to-best/1`` -> ``currenttobest1``, None -> ``none``."""
+    return (variant or "none").replace("/", "").replace("-", "")
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """Everything that defines one run; two runs with equal specs give equal results."""
@@ -99,10 +104,9 @@ class RunSpec:
     @property
     def filename(self) -> str:
         """``<algorithm>_<variant>_F<F>_N<pop>_G<gen>_m<lines>_s<seed>.json``."""
-        variant = (self.variant or "none").replace("/", "").replace("-", "")
         f = "none" if self.F is None else f"{self.F:g}"
-        return (f"{self.algorithm}_{variant}_F{f}_N{self.pop_size}_G{self.n_gen}"
-                f"_m{self.n_lines}_s{self.seed:03d}.json")
+        return (f"{self.algorithm}_{variant_slug(self.variant)}_F{f}_N{self.pop_size}"
+                f"_G{self.n_gen}_m{self.n_lines}_s{self.seed:03d}.json")
 
     @property
     def relpath(self) -> str:
