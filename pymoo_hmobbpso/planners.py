@@ -454,6 +454,19 @@ def _no_encoded_path(problem: PathPlanning, K: int) -> NoPathError:
         f"resolution")
 
 
+def _uniform_grid(problem: PathPlanning, resolution: int):
+    """The checked problem and K, its uniform lattice, feasibility masks and clearances.
+
+    The common start of the clearance planners (:func:`safest_encoded_path`,
+    :func:`tradeoff_encoded_paths`): returns (problem, K, lattice, ok, C).
+    """
+    problem = _check_problem(problem)
+    K = _check_resolution(resolution)
+    L = _Lattice.uniform(problem, K)
+    ok = L.feasibility()
+    return problem, K, L, ok, L.clearances(ok)
+
+
 # ============================================================== public: shortest encoded
 def shortest_encoded_path(problem: PathPlanning, resolution: int = DEFAULT_RESOLUTION,
                           refine: bool = True, max_classes: int = 8,
@@ -783,11 +796,7 @@ def safest_encoded_path(problem: PathPlanning, resolution: int = 120, refine: bo
 
     Raises :class:`NoPathError` when no grid path is collision-free.
     """
-    problem = _check_problem(problem)
-    K = _check_resolution(resolution)
-    L = _Lattice.uniform(problem, K)
-    ok = L.feasibility()
-    C = L.clearances(ok)
+    problem, K, L, ok, C = _uniform_grid(problem, resolution)
     c, y = _lexi_bottleneck(L, C, ok)
     if y is None:
         raise _no_encoded_path(problem, K)
@@ -830,11 +839,7 @@ def tradeoff_encoded_paths(problem: PathPlanning, n: int = 8,
     exact (length, clearance) Pareto front of the grid, sampled. Duplicates are dropped.
     Raises :class:`NoPathError` when no grid path is collision-free.
     """
-    problem = _check_problem(problem)
-    K = _check_resolution(resolution)
-    L = _Lattice.uniform(problem, K)
-    ok = L.feasibility()
-    C = L.clearances(ok)
+    problem, K, L, ok, C = _uniform_grid(problem, resolution)
     c_max = _bottleneck_dp(L, C)
     _, idx = _verified_dp(L, [o.copy() for o in ok])
     if idx is None:
