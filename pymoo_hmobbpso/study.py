@@ -379,6 +379,13 @@ def load_manifest(out: str | Path) -> dict[str, Any]:
     return doc
 
 
+def _write_manifest(out: Path, manifest: Mapping[str, Any],
+                    sessions: Sequence[Mapping[str, Any]]) -> None:
+    """Store ``study.json``: the design and the sessions so far."""
+    _write_atomic(out / "study.json",
+                  json.dumps({**manifest, "sessions": list(sessions)}, indent=1) + "\n")
+
+
 def _design(manifest: Mapping[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in manifest.items() if k != "sessions"}
 
@@ -651,8 +658,7 @@ def run_study(out: str | Path = "study-out", maps: str | Iterable[str] = DEFAULT
                 old = {}
             if _design(old) == manifest:
                 sessions = list(old.get("sessions", []))
-        _write_atomic(out / "study.json", json.dumps({**manifest, "sessions": sessions},
-                                                     indent=1) + "\n")
+        _write_manifest(out, manifest, sessions)
 
         digests = {n: m["sha256"] for n, m in manifest["maps"].items()}
         scen_dicts = {n: sc.to_dict() for n, sc in scenarios.items()}
@@ -706,8 +712,7 @@ def run_study(out: str | Path = "study-out", maps: str | Iterable[str] = DEFAULT
                              "backend": backend, "jobs": jobs, "host": socket.gethostname(),
                              "executed": len(summary.executed), "skipped": len(summary.skipped),
                              "failed": len(summary.failed), "interrupted": summary.interrupted})
-            _write_atomic(out / "study.json", json.dumps({**manifest, "sessions": sessions},
-                                                         indent=1) + "\n")
+            _write_manifest(out, manifest, sessions)
     if summary.interrupted:
         raise StudyInterrupted(summary)
     if report and summary.complete:
