@@ -425,9 +425,11 @@ def _refine_shortest(problem: PathPlanning, cor: _Corridors, y0: np.ndarray,
 
 def _verified(problem: PathPlanning, y: np.ndarray, grid_value: float, K: int) -> PlannedPath:
     cv, d = problem.collisions_and_clearance(y[None, :])
-    if cv[0] != 0:  # pragma: no cover - every caller passes verified points
+    out = problem.evaluate(y[None, :], return_as_dictionary=True)
+    # the evaluator's own verdict too: the path is feasible for every algorithm using it
+    if cv[0] != 0 or out["G"][0, 0] > 0:  # pragma: no cover - callers pass verified points
         raise AssertionError("internal error: a planned path collides")
-    F = problem.evaluate(y[None, :], return_as_dictionary=True)["F"][0]
+    F = out["F"][0]
     return PlannedPath(x=y.copy(), waypoints=problem.waypoints(y), length=float(F[0]),
                        clearance=float(d[0]), grid_value=float(grid_value), resolution=int(K),
                        F=F)
