@@ -135,7 +135,9 @@ def scenario_digest(scenario: Scenario) -> str:
     return _sha256(_canonical(scenario.to_dict()))
 
 
+@lru_cache(maxsize=1)
 def _versions() -> dict[str, str]:
+    """Versions of Python and the packages a run depends on (fixed for a process's life)."""
     from importlib.metadata import PackageNotFoundError, version
 
     import pymoo_hmobbpso
@@ -198,7 +200,7 @@ def execute_run(spec: Mapping[str, Any], scenario: Mapping[str, Any],
                    "n_front": int(len(F)), "n_eval": int(res.algorithm.evaluator.n_eval)},
         "meta": {"wall_s": wall, "cpu_s": cpu, "started": started.isoformat(),
                  "backend": backend, "host": socket.gethostname(), "pid": os.getpid(),
-                 "versions": _versions()},
+                 "versions": dict(_versions())},
     }
 
 
