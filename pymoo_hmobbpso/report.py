@@ -205,6 +205,12 @@ def _runs_for(rows: list[dict[str, Any]], name: str, algo: str, variant: str | N
             and (r["variant"] is None or r["variant"] == variant)]
 
 
+def _present(data: StudyData, rows: list[dict[str, Any]], name: str, variant: str | None
+             ) -> list[str]:
+    """The algorithms with runs on the map under the variant, in the tables' order."""
+    return [a for a in _algorithms(data) if _runs_for(rows, name, a, variant)]
+
+
 def _best(rows: list[dict[str, Any]]) -> dict[str, Any] | None:
     """The run with maximal HV (the lowest seed among equals), or None."""
     if not rows:
@@ -338,7 +344,7 @@ def _figure_paths(data: StudyData, rows: list[dict[str, Any]], name: str,
     from pymoo_hmobbpso.plotting import plot_paths
 
     problem = _problem(data, name)
-    algos = [a for a in _algorithms(data) if _runs_for(rows, name, a, variant)]
+    algos = _present(data, rows, name, variant)
     nr, nc = _grid(len(algos))
     fig = Figure(figsize=(4.6 * nc, 4.4 * nr))
     fig.subplots_adjust(left=0.06, right=0.98, bottom=0.07, top=0.92, wspace=0.25, hspace=0.25)
@@ -361,7 +367,7 @@ def _figure_fronts(data: StudyData, rows: list[dict[str, Any]], name: str,
 
     from pymoo_hmobbpso.plotting import plot_front
 
-    algos = [a for a in _algorithms(data) if _runs_for(rows, name, a, variant)]
+    algos = _present(data, rows, name, variant)
     bests = [_best(_runs_for(rows, name, a, variant)) for a in algos]
     fronts = [_front(data.runs[b["file"]]) for b in bests]
     shown = np.concatenate(fronts)
@@ -392,7 +398,7 @@ def _figure_box(data: StudyData, rows: list[dict[str, Any]], name: str, path: Pa
                         top=0.86, wspace=0.08)
     axes = fig.subplots(1, len(variants), sharey=True, squeeze=False)[0]
     for ax, variant in zip(axes, variants, strict=True):
-        algos = [a for a in _algorithms(data) if _runs_for(rows, name, a, variant)]
+        algos = _present(data, rows, name, variant)
         samples = [[r["hv"] for r in _runs_for(rows, name, a, variant)] for a in algos]
         ax.boxplot(samples)
         jitter = np.random.default_rng(0)  # fixed: the figure is a function of the runs
@@ -493,11 +499,12 @@ def make_report(out: str | Path, figures: bool = True) -> Path:
             slug = f"{name}-{variant_slug(variant)}"
             what = f"DE/{variant}" if variant else "all runs"
             order = sorted(table, key=lambda t: -t["hv_mean"])
+            hv_md = _md(HV_HEADERS, _hv_rows_md(table))
             md += [f"### S(M, r) and SP, {what}{paper(PAPER_TABLES.get((name, variant)))}", "",
-                   _md(HV_HEADERS, _hv_rows_md(table)),
+                   hv_md,
                    "Order by average S(M, r): "
                    + " > ".join(t["algorithm"] for t in order) + ".", ""]
-            (tdir / f"hv-sp-{slug}.md").write_text(_md(HV_HEADERS, _hv_rows_md(table)))
+            (tdir / f"hv-sp-{slug}.md").write_text(hv_md)
             _csv(tdir / f"hv-sp-{slug}.csv", HV_CSV, [[t[c] for c in HV_CSV] for t in table])
             if figures:
                 _figure_paths(data, rows, name, variant, fdir / f"paths-{slug}.png")
@@ -507,16 +514,18 @@ def make_report(out: str | Path, figures: bool = True) -> Path:
         if REFERENCE in m["algorithms"] and len(_algorithms(data)) > 1 and variants:
             cov = coverage_table(rows, data, name)
             headers = ["", *[f"DE/{v}" for v in variants]]
-            best = [[c["pair"], *[_fmt(c[v]["best"], 3) for v in variants]] for c in cov]
-            mean = [[c["pair"], *[_fmt(c[v]["mean"], 3) for v in variants]] for c in cov]
+            best = _md(headers, [[c["pair"], *[_fmt(c[v]["best"], 3) for v in variants]]
+                                 for c in cov])
+            mean = _md(headers, [[c["pair"], *[_fmt(c[v]["mean"], 3) for v in variants]]
+                                 for c in cov])
             md += [f"### C metric{paper(PAPER_C_TABLES.get(name))}", "",
                    "Between the runs with maximal S(M, r) (the paper's choice):", "",
-                   _md(headers, best),
+                   best,
                    "Mean over all pairs of runs (seed i of the first, seed j of the second; "
                    "pairs whose second front is empty are left out):", "",
-                   _md(headers, mean)]
+                   mean]
             (tdir / f"coverage-{name}.md").write_text(
-                "Best runs\n\n" + _md(headers, best) + "\nAll pairs\n\n" + _md(headers, mean))
+                "Best runs\n\n" + best + "\nAll pairs\n\n" + mean)
             _csv(tdir / f"coverage-{name}.csv",
                  ["pair", "variant", "best_runs", "mean_all_pairs", "pairs"],
                  [[c["pair"], v, c[v]["best"], c[v]["mean"], c[v]["pairs"]]
