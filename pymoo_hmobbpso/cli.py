@@ -195,15 +195,22 @@ def optimise(problem: Any, algorithm: Any = "hmobbpso", variant: str | None = No
 
 
 # ---------------------------------------------------------------------- output formats
-def _clearance(safety: np.ndarray, alpha: float) -> np.ndarray:
-    with np.errstate(divide="ignore"):
-        return -np.log(safety) / alpha
+def _clearance(problem: Any, X: np.ndarray) -> np.ndarray:
+    """Each path's clearance d, measured: inverting the safety degree exp(-alpha d) gives
+    inf once it underflows to 0 (a large alpha or clearance), which JSON cannot hold."""
+    return problem.collisions_and_clearance(np.atleast_2d(X))[1]
 
 
-def front_table(F: np.ndarray, alpha: float = 1.0) -> str:
-    """The front as a text table: one row per path, length, smoothness (°), safety, clearance."""
+def front_table(F: np.ndarray, alpha: float = 1.0, clearance: np.ndarray | None = None) -> str:
+    """The front as a text table: one row per path, length, smoothness (°), safety, clearance.
+
+    ``clearance`` is each path's measured d; when None it is -ln(safety) / alpha.
+    """
     F = np.atleast_2d(F)
-    d = _clearance(F[:, 2], alpha)
+    if clearance is None:
+        with np.errstate(divide="ignore"):
+            clearance = -np.log(F[:, 2]) / alpha
+    d = np.asarray(clearance, dtype=float)
     rows = [f"{'path':>4}  {'length':>9}  {'smoothness (°)':>14}  {'safety':>10}  "
             f"{'clearance':>9}"]
     for k, (f, dk) in enumerate(zip(F, d, strict=True)):
@@ -256,7 +263,7 @@ def front_json(problem: Any, X: np.ndarray, F: np.ndarray,
     from pymoo_hmobbpso.problem import OBJECTIVES
 
     W = problem.waypoints(np.atleast_2d(X))
-    d = _clearance(F[:, 2], problem.alpha)
+    d = _clearance(problem, X)
     doc = {
         "format": "pymoo-hmobbpso-front",
         "version": 1,
@@ -286,7 +293,7 @@ def front_geojson(problem: Any, X: np.ndarray, F: np.ndarray,
     from pymoo_hmobbpso.problem import OBJECTIVES
 
     W = problem.waypoints(np.atleast_2d(X))
-    d = _clearance(F[:, 2], problem.alpha)
+    d = _clearance(problem, X)
     features = []
     for k in range(len(X)):
         props = {"index": k, **{o: float(F[k, j]) for j, o in enumerate(OBJECTIVES)},
@@ -418,7 +425,7 @@ def _run_and_report(scenario: Scenario, algorithm: str, variant: str | None, F: 
                 "pop_size": pop_size, "seed": seed, "robot_radius": scenario.robot_radius}
     print(f"{title}, {_plural(n_gen, 'generation')}, seed {seed}: "
           f"{_plural(len(X), 'collision-free path')} (sorted by length)")
-    print(front_table(Fv, alpha))
+    print(front_table(Fv, alpha, _clearance(problem, X)))
     references = None
     if reference:
         from pymoo_hmobbpso.plotting import reference_paths

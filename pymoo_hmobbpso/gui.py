@@ -345,7 +345,8 @@ class PlannerWindow:
         lines = []
         if self.F is not None and self.picked is not None:
             o = self.objectives(self.picked)
-            d = -np.log(o["safety"]) / self.alpha
+            # measured: -ln(safety) / alpha is inf once the safety degree underflows to 0
+            d = float(self.problem.collisions_and_clearance(self.X[self.picked])[1][0])
             lines = [f"path {self.picked} of {len(self.F)} (sorted by length)",
                      f"length       {o['length']:10.3f}",
                      f"smoothness   {o['smoothness']:10.2f} °",

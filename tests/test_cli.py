@@ -217,6 +217,27 @@ def test_run_nsga2_with_robot_radius(capsys, tmp_path, box_file):
     validate_geojson(load_strict_json(outdir / "front.geojson"))
 
 
+def test_clearance_is_measured_when_the_safety_degree_underflows(capsys, tmp_path, box_file):
+    # with alpha = 1000 exp(-alpha d) is 0.0 for any clearance above ~0.75: -ln(safety)
+    # would be inf, which neither the table nor strict JSON can show
+    outdir = tmp_path / "a"
+    code, out, err = run_cli(capsys, "run", "-s", str(box_file), "--n-gen", "15",
+                             "--pop-size", "20", "--alpha", "1000", "-q", "-o", str(outdir))
+    assert code == 0, err
+    doc = load_strict_json(outdir / "front.json")
+    problem = PathPlanning(Scenario.from_dict(doc["scenario"]), n_lines=8, alpha=1000.0)
+    X = np.array([p["x"] for p in doc["paths"]])
+    _, d = problem.collisions_and_clearance(X)
+    assert any(p["objectives"]["safety"] == 0.0 for p in doc["paths"])
+    assert [p["clearance"] for p in doc["paths"]] == pytest.approx(d, rel=1e-9)
+    assert all(0 < p["clearance"] < math.inf for p in doc["paths"])
+    table = [ln.split() for ln in out.splitlines() if ln[:4].strip().isdigit()]
+    assert [float(r[4]) for r in table] == pytest.approx(d, abs=1e-3)
+    gj = load_strict_json(outdir / "front.geojson")
+    validate_geojson(gj)
+    assert [f["properties"]["clearance"] for f in gj["features"]] == pytest.approx(d, rel=1e-9)
+
+
 def test_run_with_exact_references(capsys, tmp_path, box_file):
     outdir = tmp_path / "ref"
     code, out, _ = run_cli(capsys, "run", "-s", str(box_file), "--n-gen", "15", "-q",

@@ -190,3 +190,16 @@ def test_reference_paths_toggle(window):
     ends = [ln.get_xydata()[-1] for ln in window.ax_map.lines
             if ln.get_label().startswith("shortest")]
     np.testing.assert_allclose(ends[0], (85, 80))
+
+
+def test_info_panel_measures_the_clearance():
+    # alpha = 1e4: the safety degree underflows to 0, -ln(safety) would read "inf"
+    fig = Figure(figsize=PlannerWindow.FIGSIZE, dpi=60)
+    FigureCanvasAgg(fig)
+    w = PlannerWindow(BOX, n_gen=10, pop_size=16, alpha=1e4, fig=fig)
+    assert w.run() >= 1
+    _, d = w.problem.collisions_and_clearance(w.X)
+    k = int(np.argmax(d))
+    assert w.pick(k)["safety"] == 0.0 < d[k]
+    info = "\n".join(t.get_text() for t in w.ax_info.texts)
+    assert f"(clearance {d[k]:.3f})" in info and "inf" not in info
