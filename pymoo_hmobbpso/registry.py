@@ -11,11 +11,13 @@ from collections.abc import Callable
 
 from pymoo.core.algorithm import Algorithm
 
+from pymoo_hmobbpso.repair import VARIANTS as _REPAIR_VARIANTS
+
 __all__ = ["ALGORITHMS", "SWARMS", "VARIANTS", "DISPLAY_NAMES", "make_algorithm",
            "uses_variant", "check_algorithm", "check_variant"]
 
-#: The DE mutation operators of the swarms (paper, section IV.C).
-VARIANTS = ("rand/1", "rand/2", "current-to-best/1")
+#: The DE mutation operators of the swarms (paper, section IV.D), from the repair itself.
+VARIANTS = tuple(_REPAIR_VARIANTS)
 
 #: Registry name -> class name in :mod:`pymoo_hmobbpso.algorithms`.
 SWARMS = {"hmobbpso": "HMOBBPSO", "mocpso": "MOCPSO", "molpso": "MOLPSO", "moltpso": "MOLTPSO"}
