@@ -322,11 +322,18 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
     path.write_text(text + "\n", encoding="utf-8")
 
 
-def _save(fig: Any, path: Path, dpi: int = 130) -> None:
+def _save(fig: Any, path: Path, dpi: int = 130) -> Path:
+    """Save ``fig``; returns the file written (matplotlib adds '.png' to a name without an
+    extension, so the caller reports the name that really exists)."""
+    import matplotlib
+
+    if not os.path.splitext(str(path))[1][1:]:
+        path = Path(str(path).rstrip(".") + "." + matplotlib.rcParams["savefig.format"])
     try:
         fig.savefig(path, dpi=dpi, bbox_inches="tight")
     except ValueError as exc:  # unknown extension
         raise CLIError(f"cannot write {str(path)!r}: {exc}") from None
+    return path
 
 
 def _display_name(algorithm: str, variant: str | None) -> str:
@@ -509,8 +516,7 @@ def cmd_show(args: argparse.Namespace) -> int:
         raise CLIError(f"cannot write {args.output!r}: folder {str(out.parent)!r} does not exist")
     fig = Figure(figsize=(7, 7))
     draw(fig.add_subplot())
-    _save(fig, out)
-    print(f"wrote {out}")
+    print(f"wrote {_save(fig, out)}")
     return 0
 
 
@@ -546,8 +552,7 @@ def cmd_gui(args: argparse.Namespace) -> int:
         window = PlannerWindow(scenario, fig=Figure(figsize=PlannerWindow.FIGSIZE), **options)
         if args.run:
             window.run()
-        _save(window.fig, Path(args.snapshot), dpi=100)
-        print(f"wrote {args.snapshot}")
+        print(f"wrote {_save(window.fig, Path(args.snapshot), dpi=100)}")
         return 0
     if not _interactive_backend():
         raise CLIError("no display available for the planner window; use --snapshot FILE.png "

@@ -134,6 +134,11 @@ def test_show_builtin_and_file(capsys, tmp_path, box_file):
     assert code == 0
     text = svg.read_text()
     assert text.lstrip().startswith("<?xml") and "<svg" in text
+    # no extension: matplotlib writes PNG to 'map.png'; the message names that file
+    code, stdout, _ = run_cli(capsys, "show", "paper-exp1", "-o", str(tmp_path / "map"))
+    assert code == 0 and stdout.strip() == f"wrote {tmp_path / 'map.png'}"
+    assert not (tmp_path / "map").exists()
+    assert_png(tmp_path / "map.png")
 
 
 # ---------------------------------------------------------------------- run / demo
