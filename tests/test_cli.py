@@ -41,7 +41,11 @@ def box_file(tmp_path: Path) -> Path:
 
 
 def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
-    code = cli.main(list(argv))
+    """``cli.main(argv)``: exit code (argparse's SystemExit included), stdout, stderr."""
+    try:
+        code = cli.main(list(argv))
+    except SystemExit as exc:  # argparse's errors
+        code = exc.code
     out, err = capsys.readouterr()
     return code, out, err
 
@@ -389,11 +393,7 @@ def test_bad_input_is_one_line(capsys, tmp_path, monkeypatch, argv, message):
             "invalid": str(tmp_path / "invalid.json"), "file": str(tmp_path / "afile")}
     argv = [a.format(**subs) for a in argv]
     monkeypatch.chdir(tmp_path)
-    try:
-        code = cli.main(argv)
-    except SystemExit as exc:  # argparse's errors
-        code = exc.code
-    out, err = capsys.readouterr()
+    code, _, err = run_cli(capsys, *argv)
     assert code not in (0, None)
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
@@ -413,15 +413,14 @@ def test_gui_snapshot(capsys, tmp_path, box_file):
 
 def test_study_and_report(capsys, tmp_path):
     out = tmp_path / "study"
-    code = cli.main(["study", "--maps", "paper-exp1", "--algorithms", "hmobbpso",
-                     "--variants", "rand/1", "--runs", "1", "--n-gen", "3", "--pop-size", "10",
-                     "--jobs", "1", "--quiet", "--no-report", "--out", str(out)])
-    assert code == 0, capsys.readouterr().err
+    code, _, err = run_cli(capsys, "study", "--maps", "paper-exp1", "--algorithms", "hmobbpso",
+                           "--variants", "rand/1", "--runs", "1", "--n-gen", "3", "--pop-size",
+                           "10", "--jobs", "1", "--quiet", "--no-report", "--out", str(out))
+    assert code == 0, err
     assert (out / "study.json").is_file()
     assert list((out / "runs").rglob("*.json"))
-    capsys.readouterr()
-    code = cli.main(["report", "--out", str(out)])
-    assert code == 0, capsys.readouterr().err
+    code, _, err = run_cli(capsys, "report", "--out", str(out))
+    assert code == 0, err
     assert (out / "report.md").is_file()
 
 
