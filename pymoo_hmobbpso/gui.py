@@ -9,8 +9,7 @@ All logic lives in plain methods (:meth:`PlannerWindow.run`, :meth:`~PlannerWind
 :meth:`~PlannerWindow.move_start`, :meth:`~PlannerWindow.move_target`, ...); the widget
 and mouse callbacks only call them, so the window can be driven and rendered headless::
 
-    from matplotlib.backend_bases import FigureCanvasBase
-from matplotlib.figure import Figure
+    from matplotlib.figure import Figure
     w = PlannerWindow("paper-exp1", n_gen=50, fig=Figure(figsize=PlannerWindow.FIGSIZE))
     w.run(); w.pick(0); w.fig.savefig("window.png")
 """
@@ -217,14 +216,13 @@ class PlannerWindow:
 
     def run(self) -> int:
         """Optimise with the current selections; returns the number of front paths."""
-        from pymoo_hmobbpso.cli import optimise
+        from pymoo_hmobbpso.cli import _display_name, optimise
 
         if self._busy:
             return 0 if self.X is None else len(self.X)
         self._busy = True
         variant = self.variant if uses_variant(self.algorithm) else None
-        name = DISPLAY_NAMES.get(self.algorithm, self.algorithm)
-        name += f" ({variant})" if variant else ""
+        name = _display_name(self.algorithm, variant)
         self._set_status(f"running {name}...")
         try:
             X, F = optimise(self.problem, self.algorithm, variant, pop_size=self.pop_size,
