@@ -125,6 +125,11 @@ class Scenario:
             raise ScenarioError(f"robot_radius must be a number, got {robot_radius!r}") from exc
         if not math.isfinite(r) or r < 0:
             raise ScenarioError(f"robot_radius must be finite and >= 0, got {robot_radius!r}")
+        size = max(self.bounds[2] - self.bounds[0], self.bounds[3] - self.bounds[1])
+        if r >= size:
+            raise ScenarioError(
+                f"robot_radius {r:g} is not smaller than the workspace ({size:g} across)"
+            )
         self.robot_radius = r
 
         if isinstance(obstacles, (str, bytes)) or not isinstance(obstacles, Iterable):
@@ -280,6 +285,10 @@ class Scenario:
             text = p.read_text(encoding="utf-8")
         except OSError as exc:
             raise ScenarioError(f"cannot read scenario file {str(p)!r}: {exc.strerror}") from None
+        except UnicodeDecodeError as exc:
+            raise ScenarioError(
+                f"{p}: not a UTF-8 text file (byte {exc.start}: {exc.reason})"
+            ) from None
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:

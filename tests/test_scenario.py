@@ -57,6 +57,7 @@ def test_attributes_keep_the_input():
         (dict(bounds=(0, 0, math.inf, 100)), r"bounds has a non-finite value"),
         (dict(robot_radius=-1), r"robot_radius must be finite and >= 0"),
         (dict(robot_radius=float("nan")), r"robot_radius must be finite and >= 0"),
+        (dict(robot_radius=1e308), r"robot_radius 1e\+308 is not smaller than the workspace"),
         (dict(start=(1, 2, 3)), r"start must be a pair of numbers"),
         (dict(obstacles=[[1, 2, 3]]), r"obstacle 0 must be a list of \(x, y\) vertices"),
         (dict(obstacles="square"), r"obstacles must be a list of polygons"),
@@ -120,6 +121,9 @@ def test_unreadable_and_invalid_json(tmp_path):
     p = tmp_path / "broken.json"
     p.write_text("{ not json")
     with pytest.raises(ScenarioError, match=r"not valid JSON"):
+        Scenario.from_file(p)
+    p.write_bytes(b'{"start": "\xff\xfe"}')
+    with pytest.raises(ScenarioError, match=r"broken.json: not a UTF-8 text file"):
         Scenario.from_file(p)
     p.write_text("[1, 2]")
     with pytest.raises(ScenarioError, match=r"top level must be a JSON object"):
