@@ -24,6 +24,7 @@ so one seed gives bit-identical runs.
 
 from __future__ import annotations
 
+import sys
 import warnings
 from numbers import Integral, Real
 from typing import Any
@@ -50,6 +51,18 @@ __all__ = ["MultiObjectiveSwarm", "Members", "run_length", "NoFeasibleSolutionWa
 
 class NoFeasibleSolutionWarning(UserWarning):
     """A run ended with an empty feasible archive (for paths: no collision-free path)."""
+
+
+def _caller_stacklevel() -> int:
+    """The ``warnings`` stack level of the first frame outside pymoo and this package.
+
+    A warning then points at the user's ``minimize(...)`` line, however deep pymoo's
+    lifecycle calls the hook that raises it.
+    """
+    frame, level = sys._getframe(1), 1
+    while frame is not None and frame.f_globals.get("__name__", "").startswith("pymoo"):
+        frame, level = frame.f_back, level + 1
+    return level
 
 
 def run_length(termination: Termination | None) -> list[tuple[str, float]]:
@@ -308,7 +321,7 @@ class MultiObjectiveSwarm(Algorithm):
                 f"least infeasible solution has constraint degree {least:g} "
                 "(see res.algorithm.infeasible_archive)",
                 NoFeasibleSolutionWarning,
-                stacklevel=2,
+                stacklevel=_caller_stacklevel(),
             )
 
     # ------------------------------------------------------------------ the paper's steps

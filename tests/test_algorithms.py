@@ -339,3 +339,11 @@ def test_planner_sampling_by_name_seeds_the_swarm(cls):
     # the first generation already holds the exact shortest encoded path, collision-free
     best = shortest_encoded_path(problem)
     assert res.F is not None and res.F[:, 0].min() <= best.length + 1e-9
+
+
+def test_no_feasible_warning_points_at_the_callers_line():
+    from pymoo_hmobbpso import PathPlanning, Scenario
+
+    with pytest.warns(NoFeasibleSolutionWarning) as record:
+        minimize(PathPlanning(Scenario.builtin("walled-off")), HMOBBPSO(), ("n_gen", 2), seed=1)
+    assert record[0].filename == __file__
