@@ -24,6 +24,7 @@ from typing import IO, Any, NoReturn
 import numpy as np
 
 from pymoo_hmobbpso import __version__
+from pymoo_hmobbpso.folders import writable_folder
 from pymoo_hmobbpso.registry import ALGORITHMS, VARIANTS
 from pymoo_hmobbpso.scenario import Scenario, ScenarioError
 
@@ -376,14 +377,7 @@ def _write_outputs(problem: Any, X: np.ndarray, F: np.ndarray, out: Path, title:
 
 
 def _prepare_out(out: str) -> Path:
-    path = Path(out)
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise CLIError(f"cannot create output folder {out!r}: {exc.strerror}") from None
-    if not os.access(path, os.W_OK):
-        raise CLIError(f"output folder {out!r} is not writable")
-    return path
+    return writable_folder(out, "output folder", CLIError)
 
 
 def _load_scenario(spec: str, robot_radius: float | None = None) -> Scenario:

@@ -41,6 +41,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
+from pymoo_hmobbpso.folders import writable_folder
 from pymoo_hmobbpso.registry import (
     ALGORITHMS,
     VARIANTS,
@@ -638,13 +639,7 @@ def run_study(out: str | Path = "study-out", maps: str | Iterable[str] = DEFAULT
         backend = "serial" if jobs == 1 else "local"
     else:
         backend, jobs = "dask", 0
-    out = Path(out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise StudyError(f"cannot create the study folder {out}: {exc.strerror}") from None
-    if not os.access(out, os.W_OK):
-        raise StudyError(f"the study folder {out} is not writable")
+    out = writable_folder(out, "the study folder", StudyError)
 
     summary = StudySummary(out=out, total=len(specs), backend=backend, jobs=jobs)
     t0 = time.perf_counter()

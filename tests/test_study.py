@@ -326,3 +326,13 @@ def test_progress_bar_has_an_eta():
     assert lines[0].startswith("study [") and "1/4" in lines[0] and "ETA ?" in lines[0]
     assert "4/4 100%" in lines[-1] and "ETA 0:00" in lines[-1]
     assert any("ETA" in ln for ln in lines[1:])
+
+
+def test_study_folder_that_cannot_be_created_is_a_study_error(tmp_path):
+    from pymoo_hmobbpso.study import StudyError, run_study
+
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    with pytest.raises(StudyError, match=r"cannot create the study folder '.*file/sub'"):
+        run_study(blocker / "sub", maps=["paper-exp1"], algorithms=["nsga2"], runs=1, n_gen=2,
+                  jobs=1, progress=False, report=False)
