@@ -27,7 +27,7 @@ from pymoo.optimize import minimize
 from pymoo_hmobbpso.problem import PathPlanning
 from pymoo_hmobbpso.registry import SWARMS, VARIANTS, make_algorithm
 from pymoo_hmobbpso.scenario import Scenario
-from pymoo_hmobbpso.swarm import NoFeasibleSolutionWarning
+from pymoo_hmobbpso.swarm.engine import NoFeasibleSolutionWarning
 
 
 def verified_collision_free(problem: PathPlanning, X: np.ndarray) -> bool:

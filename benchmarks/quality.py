@@ -60,7 +60,7 @@ POP = 50
 def _swarm(cls_name: str, variant: str, planner: bool = False,
            archive_size: int | None = None) -> Callable[[], Algorithm]:
     def make() -> Algorithm:
-        from pymoo_hmobbpso import algorithms
+        from pymoo_hmobbpso.swarm import algorithms
 
         kw: dict = {"sampling": PlannerSampling()} if planner else {}
         if archive_size is not None:

@@ -21,8 +21,8 @@ import numpy as np
 
 from pymoo_hmobbpso import PathPlanning, Scenario
 from pymoo_hmobbpso.plotting import plot_paths
-from pymoo_hmobbpso.report import load_study, reference_points, run_indicators
 from pymoo_hmobbpso.study import load_run, run_study
+from pymoo_hmobbpso.study.report import load_study, reference_points, run_indicators
 
 
 def main(argv: list[str] | None = None) -> None:

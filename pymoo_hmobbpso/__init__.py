@@ -13,12 +13,16 @@ __version__ = "0.1.0"
 
 _EXPORTS = {
     "Scenario": "scenario",
-    "ScenarioError": "scenario",
+    "ScenarioError": "errors",
+    "HMOBBPSOError": "errors",
+    "StudyError": "errors",
     "PathPlanning": "problem",
-    "HMOBBPSO": "algorithms",
-    "MOCPSO": "algorithms",
-    "MOLPSO": "algorithms",
-    "MOLTPSO": "algorithms",
+    "HMOBBPSO": "swarm",
+    "MOCPSO": "swarm",
+    "MOLPSO": "swarm",
+    "MOLTPSO": "swarm",
+    "optimise": "optimise",
+    "Front": "optimise",
     "Spacing": "indicators",
     "Coverage": "indicators",
     "run_study": "study",
@@ -26,7 +30,7 @@ _EXPORTS = {
     "safest_encoded_path": "planners",
     "shortest_path": "planners",
     "PlannerSampling": "planners",
-    "NoPathError": "planners",
+    "NoPathError": "errors",
     "tradeoff_encoded_paths": "planners",
 }
 

@@ -6,7 +6,7 @@
   weakly dominated by some member of A.
 
 The hypervolume S(M, r) is pymoo's :class:`~pymoo.indicators.hv.HV`; the study report
-(:mod:`pymoo_hmobbpso.report`) fixes one reference point per map.
+(:mod:`pymoo_hmobbpso.study.report`) fixes one reference point per map.
 
 All objectives are minimised. Every indicator rejects NaN and infinite objective values with
 a ``ValueError`` instead of returning NaN.

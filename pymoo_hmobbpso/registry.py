@@ -1,7 +1,7 @@
-"""The one registry of algorithms by name, used by the study runner and the command line.
+"""The one registry of algorithms by name, used by the study, the command line and the window.
 
-The swarms come from :mod:`pymoo_hmobbpso.algorithms` and are imported only when one is
-built; ``nsga2`` is pymoo's NSGA-II, a drop-in peer that takes no DE variant.
+The swarms come from :mod:`pymoo_hmobbpso.swarm` and are imported only when one is built;
+``nsga2`` is pymoo's NSGA-II, a drop-in peer that takes no DE variant.
 """
 
 from __future__ import annotations
@@ -11,15 +11,19 @@ from collections.abc import Callable
 
 from pymoo.core.algorithm import Algorithm
 
-from pymoo_hmobbpso.repair import VARIANTS as _REPAIR_VARIANTS
+from pymoo_hmobbpso.checks import check_choice, check_int
+from pymoo_hmobbpso.errors import HMOBBPSOError
+from pymoo_hmobbpso.swarm.repair import VARIANTS as _REPAIR_VARIANTS
+from pymoo_hmobbpso.swarm.repair import check_scale_factor
+from pymoo_hmobbpso.swarm.repair import check_variant as _check_variant
 
 __all__ = ["ALGORITHMS", "SWARMS", "VARIANTS", "DISPLAY_NAMES", "make_algorithm",
-           "uses_variant", "check_algorithm", "check_variant"]
+           "uses_variant", "check_algorithm", "check_variant", "display_name"]
 
 #: The DE mutation operators of the swarms (paper, section IV.D), from the repair itself.
 VARIANTS = tuple(_REPAIR_VARIANTS)
 
-#: Registry name -> class name in :mod:`pymoo_hmobbpso.algorithms`.
+#: Registry name -> class name in :mod:`pymoo_hmobbpso.swarm.algorithms`.
 SWARMS = {"hmobbpso": "HMOBBPSO", "mocpso": "MOCPSO", "molpso": "MOLPSO", "moltpso": "MOLTPSO"}
 
 #: Registry name -> name used in tables and figures.
@@ -28,12 +32,12 @@ DISPLAY_NAMES = {**SWARMS, "nsga2": "NSGA-II"}
 
 def _swarm(class_name: str) -> Callable[..., Algorithm]:
     def factory(variant: str | None, F: float, pop_size: int) -> Algorithm:
-        cls = getattr(importlib.import_module("pymoo_hmobbpso.algorithms"), class_name)
+        cls = getattr(importlib.import_module("pymoo_hmobbpso.swarm.algorithms"), class_name)
         kwargs = {"pop_size": pop_size, "F": F}
         if variant is not None:
             kwargs["variant"] = variant
         return cls(**kwargs)
-    factory.__doc__ = f"pymoo_hmobbpso.algorithms.{class_name}(pop_size, variant, F)"
+    factory.__doc__ = f"pymoo_hmobbpso.swarm.{class_name}(pop_size, variant, F)"
     return factory
 
 
@@ -52,25 +56,25 @@ _FACTORIES: dict[str, Callable[..., Algorithm]] = {
 ALGORITHMS = ("hmobbpso", "molpso", "moltpso", "mocpso", "nsga2")
 
 
+def check_algorithm(name: object) -> str:
+    """``name`` normalised to lower case (``"HMOBBPSO"`` -> ``"hmobbpso"``); else an error."""
+    return check_choice(name, "algorithm", ALGORITHMS, normalise=True)
+
+
+def check_variant(variant: object) -> str:
+    """``variant`` if it is a known DE variant (the repair's own check)."""
+    return _check_variant(variant)
+
+
 def uses_variant(name: str) -> bool:
     """True when the algorithm takes a DE variant and F (the swarms), False for NSGA-II."""
     return check_algorithm(name) in SWARMS
 
 
-def check_algorithm(name: str) -> str:
-    """``name`` normalised to lower case; ``ValueError`` naming the known ones otherwise."""
-    key = str(name).strip().lower()
-    if key not in _FACTORIES:
-        raise ValueError(f"unknown algorithm {name!r}; known: {', '.join(ALGORITHMS)}")
-    return key
-
-
-def check_variant(variant: str) -> str:
-    """``variant`` if it is a known DE variant; ``ValueError`` naming the known ones otherwise."""
-    v = str(variant).strip()
-    if v not in VARIANTS:
-        raise ValueError(f"unknown DE variant {variant!r}; known: {', '.join(VARIANTS)}")
-    return v
+def display_name(name: str, variant: str | None = None) -> str:
+    """The name in tables, titles and figures: ``"HMOBBPSO (rand/1)"``, ``"NSGA-II"``."""
+    label = DISPLAY_NAMES.get(check_algorithm(name), name)
+    return f"{label} ({variant})" if variant else label
 
 
 def make_algorithm(name: str, variant: str | None = None, F: float = 0.5,
@@ -78,17 +82,14 @@ def make_algorithm(name: str, variant: str | None = None, F: float = 0.5,
     """A fresh algorithm by registry name.
 
     ``variant`` and ``F`` (the DE scale factor) apply to the swarms; ``variant=None`` keeps
-    the swarm's default. NSGA-II takes neither and raises ``ValueError`` if given a variant.
+    the swarm's default. NSGA-II takes neither and raises an error if given a variant.
     """
     key = check_algorithm(name)
-    if isinstance(pop_size, bool) or int(pop_size) != pop_size or pop_size < 2:
-        raise ValueError(f"pop_size must be an integer >= 2, got {pop_size!r}")
+    pop_size = check_int(pop_size, "pop_size", 2)
     if key in SWARMS:
         if variant is not None:
             variant = check_variant(variant)
-        F = float(F)
-        if not 0.0 < F <= 2.0:
-            raise ValueError(f"the DE scale factor F must be in (0, 2], got {F!r}")
+        F = check_scale_factor(F)
     elif variant is not None:
-        raise ValueError(f"{DISPLAY_NAMES[key]} takes no DE variant (got {variant!r})")
-    return _FACTORIES[key](variant, F, int(pop_size))
+        raise HMOBBPSOError(f"{DISPLAY_NAMES[key]} takes no DE variant (got {variant!r})")
+    return _FACTORIES[key](variant, F, pop_size)

@@ -23,15 +23,15 @@ import shapely
 from shapely.geometry import LinearRing, Polygon, box
 from shapely.validation import explain_validity
 
+from pymoo_hmobbpso.errors import (
+    ScenarioError,
+)
 from pymoo_hmobbpso.geometry import TOUCH_TOL, ConvexParts, convex_decomposition
 
 FORMAT_VERSION = 1
 
 __all__ = ["Scenario", "ScenarioError", "FORMAT_VERSION"]
 
-
-class ScenarioError(ValueError):
-    """A scenario (or a scenario file) is invalid; the message says which item and why."""
 
 
 def _finite_vector(value: Any, n: int, what: str, form: str, item: str) -> np.ndarray:

@@ -14,9 +14,9 @@ from pymoo.problems import get_problem
 from pymoo.termination.max_time import TimeBasedTermination
 
 from pymoo_hmobbpso import HMOBBPSO, MOCPSO, MOLPSO, MOLTPSO
-from pymoo_hmobbpso.domination import non_dominated
-from pymoo_hmobbpso.swarm import MultiObjectiveSwarm, NoFeasibleSolutionWarning, run_length
-from pymoo_hmobbpso.updates import (
+from pymoo_hmobbpso.swarm.domination import non_dominated
+from pymoo_hmobbpso.swarm.engine import MultiObjectiveSwarm, NoFeasibleSolutionWarning, run_length
+from pymoo_hmobbpso.swarm.updates import (
     BareBonesUpdate,
     ConstrictionUpdate,
     LinearInertiaUpdate,
@@ -77,9 +77,9 @@ def test_each_algorithm_is_the_engine_with_its_update(cls, update):
         ({"pop_size": 2.5}, "pop_size"),
         ({"archive_size": 0}, "archive_size must be an integer >= 1"),
         ({"infeasible_archive_size": -1}, "infeasible_archive_size must be an integer >= 1"),
-        ({"variant": "best/2"}, "variant must be one of 'rand/1', 'rand/2', 'current-to-best/1'"),
-        ({"variant": ["rand/1"]}, "variant must be one of"),
-        ({"F": 0.0}, r"F \(the DE scale factor\) must be a finite number > 0"),
+        ({"variant": "best/2"}, "unknown DE variant 'best/2'; known: rand/1, rand/2"),
+        ({"variant": ["rand/1"]}, "DE variant must be one of"),
+        ({"F": 0.0}, r"F \(the DE scale factor\) must be a number in \(0, 2\]"),
         ({"infeasible_leader_probability": 1.5}, "infeasible_leader_probability must be a"),
         ({"sampling": "sobol"}, "sampling must be 'random', 'planner' or a pymoo Sampling"),
         ({"sampling": 3}, "sampling must be a pymoo Sampling"),

@@ -8,7 +8,7 @@ from pymoo.core.population import Population
 from pymoo.core.survival import Survival
 from pymoo.problems import get_problem
 
-from pymoo_hmobbpso.archives import (
+from pymoo_hmobbpso.swarm.archives import (
     FeasibleArchive,
     InfeasibleArchive,
     archive_selection,

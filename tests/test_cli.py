@@ -24,7 +24,7 @@ import pytest  # noqa: E402
 import shapely  # noqa: E402
 from shapely.geometry import shape  # noqa: E402
 
-from pymoo_hmobbpso import cli  # noqa: E402
+from pymoo_hmobbpso.app import cli  # noqa: E402
 from pymoo_hmobbpso.problem import PathPlanning  # noqa: E402
 from pymoo_hmobbpso.scenario import Scenario  # noqa: E402
 

@@ -67,13 +67,29 @@ def test_quick_start_matches_readme():
                                                                      ["make", "test"]]
 
 
-API_MODULES = ["pymoo_hmobbpso", "pymoo_hmobbpso.scenario", "pymoo_hmobbpso.problem",
-               "pymoo_hmobbpso.algorithms", "pymoo_hmobbpso.registry",
-               "pymoo_hmobbpso.indicators", "pymoo_hmobbpso.planners", "pymoo_hmobbpso.study",
-               "pymoo_hmobbpso.report", "pymoo_hmobbpso.plotting", "pymoo_hmobbpso.gui",
-               "pymoo_hmobbpso.cli", "pymoo_hmobbpso.swarm", "pymoo_hmobbpso.updates",
-               "pymoo_hmobbpso.repair", "pymoo_hmobbpso.archives", "pymoo_hmobbpso.domination",
-               "pymoo_hmobbpso.geometry"]
+API_MODULES = [
+    "pymoo_hmobbpso",
+    "pymoo_hmobbpso.scenario",
+    "pymoo_hmobbpso.problem",
+    "pymoo_hmobbpso.swarm.algorithms",
+    "pymoo_hmobbpso.registry",
+    "pymoo_hmobbpso.indicators",
+    "pymoo_hmobbpso.planners",
+    "pymoo_hmobbpso.study",
+    "pymoo_hmobbpso.study.report",
+    "pymoo_hmobbpso.plotting",
+    "pymoo_hmobbpso.app.gui",
+    "pymoo_hmobbpso.app.cli",
+    "pymoo_hmobbpso.swarm.engine",
+    "pymoo_hmobbpso.swarm.updates",
+    "pymoo_hmobbpso.swarm.repair",
+    "pymoo_hmobbpso.swarm.archives",
+    "pymoo_hmobbpso.swarm.domination",
+    "pymoo_hmobbpso.geometry",
+    "pymoo_hmobbpso.optimise",
+    "pymoo_hmobbpso.errors",
+    "pymoo_hmobbpso.checks",
+]
 
 
 @pytest.mark.parametrize("module", API_MODULES)
@@ -87,7 +103,7 @@ def test_api_page_names_every_public_name(module):
 
 
 def test_cli_page_covers_every_command_and_option():
-    from pymoo_hmobbpso.cli import build_parser
+    from pymoo_hmobbpso.app.cli import build_parser
 
     text = (DOCS / "cli.md").read_text()
     parser = build_parser()

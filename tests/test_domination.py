@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from pymoo.operators.survival.rank_and_crowding.metrics import calc_crowding_distance
 
-from pymoo_hmobbpso.domination import (
+from pymoo_hmobbpso.swarm.domination import (
     constrained_relation,
     crowding_distance,
     dominates,

@@ -15,7 +15,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from mpl_toolkits.mplot3d import proj3d  # noqa: E402
 
-from pymoo_hmobbpso.gui import PlannerWindow  # noqa: E402
+from pymoo_hmobbpso.app.gui import PlannerWindow  # noqa: E402
 from pymoo_hmobbpso.plotting import HIGHLIGHT_COLOR  # noqa: E402
 from pymoo_hmobbpso.scenario import Scenario  # noqa: E402
 

@@ -274,7 +274,7 @@ def test_planner_sampling_falls_back_to_random_without_a_path():
 
 
 def test_planner_sampling_in_nsga2_and_in_the_swarm():
-    from pymoo_hmobbpso.algorithms import HMOBBPSO
+    from pymoo_hmobbpso.swarm.algorithms import HMOBBPSO
 
     problem = PathPlanning(small_map(), n_lines=4)
     opt = shortest_encoded_path(problem).length

@@ -9,7 +9,7 @@ from pymoo.core.population import Population
 from pymoo.core.repair import Repair
 from pymoo.problems import get_problem
 
-from pymoo_hmobbpso.repair import DERepair, mutation_probability
+from pymoo_hmobbpso.swarm.repair import DERepair, mutation_probability
 
 WIDE = (np.full(4, -1e6), np.full(4, 1e6))  # bounds that never clip
 SURE = 50.0  # tanh(50) == 1.0 in floating point: the particle always mutates
@@ -27,10 +27,10 @@ def test_is_a_pymoo_repair():
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"variant": "best/1"}, "variant must be one of 'rand/1', 'rand/2', 'current-to-best/1'"),
-        ({"variant": ["rand/1"]}, "variant must be one of"),
-        ({"F": 0}, "F .* > 0"),
-        ({"F": -0.5}, "F .* > 0"),
+        ({"variant": "best/1"}, "unknown DE variant .best/1.; known: rand/1, rand/2"),
+        ({"variant": ["rand/1"]}, "DE variant must be one of"),
+        ({"F": 0}, r"F .* in \(0, 2\]"),
+        ({"F": -0.5}, r"F .* in \(0, 2\]"),
         ({"F": float("nan")}, "F"),
         ({"F": "0.5"}, "F"),
     ],

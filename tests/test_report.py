@@ -12,14 +12,14 @@ import numpy as np
 import pytest
 
 from pymoo_hmobbpso import Coverage, Spacing, run_study
-from pymoo_hmobbpso.report import (
+from pymoo_hmobbpso.study import load_run
+from pymoo_hmobbpso.study.report import (
     REF,
     ReportError,
     compare_hv,
     load_study,
     make_report,
 )
-from pymoo_hmobbpso.study import load_run
 
 DESIGN = dict(maps=["paper-exp1"], algorithms=["hmobbpso", "molpso", "nsga2"],
               variants=["rand/1", "rand/2"], runs=3, n_gen=12, pop_size=16, progress=False)

@@ -14,18 +14,20 @@ from pathlib import Path
 import pytest
 
 from pymoo_hmobbpso import Scenario, run_study
-from pymoo_hmobbpso import study as study_mod
+from pymoo_hmobbpso import optimise as optimise_mod
+from pymoo_hmobbpso.app.cli import main
 from pymoo_hmobbpso.registry import make_algorithm
 from pymoo_hmobbpso.study import (
     CorruptRunFile,
-    Progress,
     RunSpec,
     StudyError,
     StudyInterrupted,
     load_run,
-    main,
     plan_study,
+    write_run,
 )
+from pymoo_hmobbpso.study import runner as runner_mod
+from pymoo_hmobbpso.study.progress import Progress
 
 TINY = dict(maps=["paper-exp1"], algorithms=["hmobbpso", "nsga2"], variants=["rand/1"],
             runs=2, n_gen=4, pop_size=12, progress=False)
@@ -128,7 +130,7 @@ def test_corrupt_partial_and_stale_files_are_redone(tmp_path):
     doc["run"]["spec"]["seed"] = 99  # a file of another run, with a valid checksum
     run = doc["run"]
     files[2].unlink()
-    study_mod.write_run(files[2], run)
+    write_run(files[2], run)
     (files[3].parent / f".{files[3].name}.123.tmp").write_text("junk")  # left by a kill
     for f in files[:2]:
         with pytest.raises(CorruptRunFile):
@@ -155,14 +157,14 @@ def test_changing_a_map_file_invalidates_its_runs(tmp_path):
 
 
 def test_a_failing_run_is_reported_and_the_others_are_kept(tmp_path, monkeypatch):
-    real = study_mod.make_algorithm
+    real = optimise_mod.make_algorithm
 
     def broken(name, **kw):
         if name == "hmobbpso":
             raise RuntimeError("boom")
         return real(name, **kw)
 
-    monkeypatch.setattr(study_mod, "make_algorithm", broken)
+    monkeypatch.setattr(optimise_mod, "make_algorithm", broken)
     s = run_study(tmp_path / "s", jobs=1, **TINY)
     assert len(s.failed) == 2 and all("boom" in m for m in s.failed.values())
     assert len(s.executed) == 2 and not s.complete
@@ -182,7 +184,7 @@ def test_one_study_per_folder(tmp_path):
 
 # --------------------------------------------------------------------------- kill and resume
 def _cli(out: Path, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "pymoo_hmobbpso.study", "study", "--maps", "paper-exp1",
+    return [sys.executable, "-m", "pymoo_hmobbpso", "study", "--maps", "paper-exp1",
             "--algorithms", "hmobbpso,nsga2", "--variants", "rand/1", "--runs", "6",
             "--n-gen", "30", "--pop-size", "20", "--jobs", "1", "--no-report", "--out",
             str(out), *extra]
@@ -231,7 +233,7 @@ def test_ctrl_c_stops_cleanly_and_keeps_finished_runs(tmp_path):
 
 
 def test_interrupt_in_python_raises_study_interrupted(tmp_path, monkeypatch):
-    real, calls = study_mod.execute_run, []
+    real, calls = runner_mod.execute_run, []
 
     def interrupt_second(*a, **k):
         calls.append(1)
@@ -239,7 +241,7 @@ def test_interrupt_in_python_raises_study_interrupted(tmp_path, monkeypatch):
             raise KeyboardInterrupt
         return real(*a, **k)
 
-    monkeypatch.setattr(study_mod, "execute_run", interrupt_second)
+    monkeypatch.setattr(runner_mod, "execute_run", interrupt_second)
     with pytest.raises(StudyInterrupted) as info:
         run_study(tmp_path / "s", jobs=1, **TINY)
     assert info.value.summary.interrupted and len(info.value.summary.executed) == 1
@@ -279,7 +281,7 @@ def test_dask_local_cluster_gives_the_same_stored_results(tmp_path, serial_resul
 
 def test_unreachable_scheduler_is_a_clear_error(tmp_path, capsys, monkeypatch):
     pytest.importorskip("distributed")
-    monkeypatch.setattr(study_mod, "SCHEDULER_TIMEOUT", "1s")
+    monkeypatch.setattr(runner_mod, "SCHEDULER_TIMEOUT", "1s")
     code = main(["study", "--maps", "paper-exp1", "--algorithms", "nsga2", "--runs", "1",
                  "--n-gen", "2", "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path / "s"),
                  "--quiet"])
@@ -295,7 +297,7 @@ def test_unreachable_scheduler_is_a_clear_error(tmp_path, capsys, monkeypatch):
     (["--variants", "best/1"], "unknown DE variant"),
     (["--runs", "0"], "runs must be"),
     (["--jobs", "0"], "jobs must be"),
-    (["--F", "3"], "F must be in"),
+    (["--F", "3"], "F must be a number in (0, 2]"),
 ])
 def test_bad_input_is_one_line_and_a_nonzero_exit(tmp_path, capsys, args, message):
     code = main(["study", "--out", str(tmp_path / "s"), "--quiet", *args])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pymoo_hmobbpso.updates import (
+from pymoo_hmobbpso.swarm.updates import (
     BareBonesUpdate,
     ConstrictionUpdate,
     LinearInertiaUpdate,

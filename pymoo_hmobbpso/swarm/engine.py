@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import sys
 import warnings
-from numbers import Integral, Real
 from typing import Any
 
 import numpy as np
@@ -40,11 +39,12 @@ from pymoo.termination.collection import TerminationCollection
 from pymoo.termination.max_eval import MaximumFunctionCallTermination
 from pymoo.termination.max_gen import MaximumGenerationTermination
 
-from pymoo_hmobbpso.archives import FeasibleArchive, InfeasibleArchive, binary_tournament
-from pymoo_hmobbpso.domination import constrained_relation, crowding_distance
-from pymoo_hmobbpso.output import SwarmOutput
-from pymoo_hmobbpso.repair import DERepair, check_scale_factor, check_variant
-from pymoo_hmobbpso.updates import PositionUpdate
+from pymoo_hmobbpso.checks import check_int, check_probability
+from pymoo_hmobbpso.swarm.archives import FeasibleArchive, InfeasibleArchive, binary_tournament
+from pymoo_hmobbpso.swarm.display import SwarmOutput
+from pymoo_hmobbpso.swarm.domination import constrained_relation, crowding_distance
+from pymoo_hmobbpso.swarm.repair import DERepair, check_scale_factor, check_variant
+from pymoo_hmobbpso.swarm.updates import PositionUpdate
 
 __all__ = ["MultiObjectiveSwarm", "Members", "run_length", "NoFeasibleSolutionWarning"]
 
@@ -88,16 +88,6 @@ def run_length(termination: Termination | None) -> list[tuple[str, float]]:
     return [length for child in children for length in run_length(child)]
 
 
-def _check_int(name: str, value: Any, minimum: int) -> int:
-    if not isinstance(value, Integral) or isinstance(value, bool) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}; got {value!r}")
-    return int(value)
-
-
-def _check_probability(name: str, value: Any) -> float:
-    if not isinstance(value, Real) or isinstance(value, bool) or not 0.0 <= value <= 1.0:
-        raise ValueError(f"{name} must be a probability in [0, 1]; got {value!r}")
-    return float(value)
 
 
 class Members:
@@ -158,7 +148,7 @@ class MultiObjectiveSwarm(Algorithm):
     Parameters
     ----------
     update
-        The position update (Step 3), e.g. :class:`~pymoo_hmobbpso.updates.BareBonesUpdate`.
+        The position update (Step 3), e.g. :class:`~pymoo_hmobbpso.swarm.updates.BareBonesUpdate`.
     pop_size
         Number of particles N (paper: 50).
     archive_size, infeasible_archive_size
@@ -181,7 +171,7 @@ class MultiObjectiveSwarm(Algorithm):
         The archive operators (pymoo ``Survival``; default :class:`FeasibleArchive` and
         :class:`InfeasibleArchive`, which also offer the faster array interface ``select``).
     output
-        The verbose table (default :class:`~pymoo_hmobbpso.output.SwarmOutput`).
+        The verbose table (default :class:`~pymoo_hmobbpso.swarm.display.SwarmOutput`).
     """
 
     def __init__(
@@ -212,11 +202,10 @@ class MultiObjectiveSwarm(Algorithm):
         if not isinstance(update, PositionUpdate):
             raise ValueError(f"update must be a PositionUpdate; got {update!r}")
         self.update = update
-        self.pop_size = _check_int("pop_size", pop_size, 1)
-        self.archive_size = _check_int("archive_size", archive_size, 1)
-        self.infeasible_archive_size = _check_int(
-            "infeasible_archive_size", infeasible_archive_size, 1
-        )
+        self.pop_size = check_int(pop_size, "pop_size", 1)
+        self.archive_size = check_int(archive_size, "archive_size", 1)
+        self.infeasible_archive_size = check_int(
+            infeasible_archive_size, "infeasible_archive_size", 1)
         variant = check_variant(variant, allow_none=True)
         F = check_scale_factor(F)
         for name, survival in (
@@ -230,9 +219,8 @@ class MultiObjectiveSwarm(Algorithm):
         self.variant = variant
         self.F = F
         self.repair = None if variant is None else DERepair(variant=variant, F=F)
-        self.infeasible_leader_probability = _check_probability(
-            "infeasible_leader_probability", infeasible_leader_probability
-        )
+        self.infeasible_leader_probability = check_probability(
+            infeasible_leader_probability, "infeasible_leader_probability")
         self.sampling = sampling
         self.feasible_survival = feasible_survival
         self.infeasible_survival = infeasible_survival

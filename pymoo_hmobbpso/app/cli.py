@@ -1,14 +1,13 @@
 """The ``hmobbpso`` command line (also ``python -m pymoo_hmobbpso``).
 
 Subcommands: ``demo``, ``scenarios``, ``show``, ``run``, ``gui``, and ``study`` / ``report``
-(registered by :mod:`pymoo_hmobbpso.study`). Bad input ends with one line on stderr and a
+(in :mod:`pymoo_hmobbpso.app.study_commands`). Bad input ends with one line on stderr and a
 non-zero exit code, Ctrl-C with code 130. ``HMOBBPSO_DEBUG=1`` shows the traceback instead.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import math
 import os
@@ -16,7 +15,6 @@ import re
 import shutil
 import sys
 import time
-import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import IO, Any, NoReturn
@@ -24,12 +22,20 @@ from typing import IO, Any, NoReturn
 import numpy as np
 
 from pymoo_hmobbpso import __version__
-from pymoo_hmobbpso.folders import writable_folder
-from pymoo_hmobbpso.registry import ALGORITHMS, VARIANTS
+from pymoo_hmobbpso.checks import writable_folder
+from pymoo_hmobbpso.optimise import optimise
+from pymoo_hmobbpso.registry import (
+    ALGORITHMS,
+    VARIANTS,
+    check_algorithm,
+    display_name,
+    make_algorithm,
+    uses_variant,
+)
 from pymoo_hmobbpso.scenario import Scenario, ScenarioError
 
 __all__ = ["main", "build_parser", "CLIError", "front_table", "reference_table", "front_json",
-           "front_geojson", "optimise", "Progress", "EXIT_INTERRUPTED"]
+           "front_geojson", "Progress", "EXIT_INTERRUPTED"]
 
 #: Exit code after Ctrl-C (128 + SIGINT), as shells report it.
 EXIT_INTERRUPTED = 130
@@ -156,43 +162,6 @@ def _front_size(algorithm: Any) -> int:
         return 0
     feas = opt.get("feas")
     return int(np.sum(feas)) if feas is not None else len(opt)
-
-
-# ---------------------------------------------------------------------- optimisation
-def make_algorithm(name: str, variant: str | None = None, F: float = 0.5,
-                   pop_size: int = 50) -> Any:
-    """An algorithm by registry name (see :func:`pymoo_hmobbpso.registry.make_algorithm`)."""
-    from pymoo_hmobbpso.registry import make_algorithm as registry_make
-
-    return registry_make(name, variant=variant, F=F, pop_size=pop_size)
-
-
-def optimise(problem: Any, algorithm: Any = "hmobbpso", variant: str | None = None,
-             F: float = 0.5, pop_size: int = 50, n_gen: int = 200, seed: int = 1,
-             callback: Any = None) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """Run one optimisation; the collision-free front sorted by length as ``(X, F)``.
-
-    ``algorithm`` is a registry name (built with ``variant``, ``F`` and ``pop_size``) or a
-    pymoo ``Algorithm``. Returns ``(None, None)`` when no collision-free path was found.
-    Duplicate solutions (NSGA-II may keep several copies) are dropped.
-    """
-    from pymoo.optimize import minimize
-
-    algo = (make_algorithm(algorithm, variant=variant, F=F, pop_size=pop_size)
-            if isinstance(algorithm, str) else algorithm)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # an empty front is reported by the caller
-        extra = {} if callback is None else {"callback": callback}
-        res = minimize(problem, algo, ("n_gen", n_gen), seed=seed, verbose=False, **extra)
-    if res.X is None or res.F is None or len(np.atleast_2d(res.F)) == 0:
-        return None, None
-    X = np.atleast_2d(np.asarray(res.X, dtype=float))
-    F_ = np.atleast_2d(np.asarray(res.F, dtype=float))
-    _, keep = np.unique(np.round(X, 12), axis=0, return_index=True)
-    keep = np.sort(keep)
-    X, F_ = X[keep], F_[keep]
-    order = np.lexsort(F_.T[::-1])  # by length, then smoothness, then safety
-    return X[order], F_[order]
 
 
 # ---------------------------------------------------------------------- output formats
@@ -337,12 +306,6 @@ def _save(fig: Any, path: Path, dpi: int = 130) -> Path:
     return path
 
 
-def _display_name(algorithm: str, variant: str | None) -> str:
-    from pymoo_hmobbpso.registry import DISPLAY_NAMES
-
-    name = DISPLAY_NAMES.get(algorithm, algorithm)
-    return f"{name} ({variant})" if variant else name
-
 
 def _write_outputs(problem: Any, X: np.ndarray, F: np.ndarray, out: Path, title: str,
                    settings: dict[str, Any], references: dict[str, Any] | None = None,
@@ -396,7 +359,6 @@ def _problem(scenario: Scenario, n_lines: int, alpha: float) -> Any:
 def _run_and_report(scenario: Scenario, algorithm: str, variant: str | None, F: float,
                     n_gen: int, pop_size: int, seed: int, n_lines: int, alpha: float,
                     out: str, quiet: bool = False, reference: bool = False) -> int:
-    from pymoo_hmobbpso.registry import check_algorithm, uses_variant
 
     algorithm = check_algorithm(algorithm)
     if variant is not None and not uses_variant(algorithm):
@@ -407,17 +369,19 @@ def _run_and_report(scenario: Scenario, algorithm: str, variant: str | None, F: 
     algo = make_algorithm(algorithm, variant=variant, F=F, pop_size=pop_size)
     variant = getattr(algo, "variant", None) if uses_variant(algorithm) else None
     scale = float(algo.F) if uses_variant(algorithm) else None
-    title = f"{_display_name(algorithm, variant)} on {scenario.name or 'scenario'}"
+    title = f"{display_name(algorithm, variant)} on {scenario.name or 'scenario'}"
     progress = None if quiet else Progress(n_gen, label=title)
     if progress is not None:
         progress.begin()
     try:
-        X, Fv = optimise(problem, algo, n_gen=n_gen, seed=seed, callback=progress)
+        front = optimise(problem, algo, termination=("n_gen", n_gen), seed=seed,
+                         callback=progress)
     except KeyboardInterrupt:
         if progress is not None:
             progress.close()
         raise
-    if X is None:
+    X, objectives = front.X, front.F
+    if not len(front):
         raise CLIError(
             f"no collision-free path found in {_plural(n_gen, 'generation')} on "
             f"{scenario.name or 'the scenario'}; try more generations (--n-gen) or a larger "
@@ -426,7 +390,7 @@ def _run_and_report(scenario: Scenario, algorithm: str, variant: str | None, F: 
                 "pop_size": pop_size, "seed": seed, "robot_radius": scenario.robot_radius}
     print(f"{title}, {_plural(n_gen, 'generation')}, seed {seed}: "
           f"{_plural(len(X), 'collision-free path')} (sorted by length)")
-    print(front_table(Fv, alpha, _clearance(problem, X)))
+    print(front_table(objectives, alpha, _clearance(problem, X)))
     references = None
     if reference:
         from pymoo_hmobbpso.plotting import reference_paths
@@ -434,7 +398,7 @@ def _run_and_report(scenario: Scenario, algorithm: str, variant: str | None, F: 
         references = reference_paths(problem)
         print("exact reference paths (pymoo_hmobbpso.planners):")
         print(reference_table(references, alpha))
-    written = _write_outputs(problem, X, Fv, outdir, title, settings, references)
+    written = _write_outputs(problem, X, objectives, outdir, title, settings, references)
     print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
@@ -530,7 +494,7 @@ def _interactive_backend() -> bool:
 
 def cmd_gui(args: argparse.Namespace) -> int:
     """The interactive planner window (or, with --snapshot, an image of it)."""
-    from pymoo_hmobbpso.gui import PlannerWindow
+    from pymoo_hmobbpso.app.gui import PlannerWindow
     from pymoo_hmobbpso.registry import uses_variant
 
     scenario = _load_scenario(args.scenario) if args.scenario else None
@@ -659,10 +623,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="render the window to an image file instead of opening it")
     p.set_defaults(func=cmd_gui)
 
-    if importlib.util.find_spec("pymoo_hmobbpso.study") is not None:
-        from pymoo_hmobbpso import study
+    from pymoo_hmobbpso.app.study_commands import add_commands
 
-        study.add_commands(sub)
+    add_commands(sub)
     return parser
 
 

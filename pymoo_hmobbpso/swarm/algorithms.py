@@ -7,7 +7,7 @@ Each is a drop-in for pymoo's ``NSGA2()``::
     res.X, res.F            # the feasible archive (None if nothing feasible was found)
     res.algorithm.infeasible_archive
 
-All keyword arguments of :class:`~pymoo_hmobbpso.swarm.MultiObjectiveSwarm` are accepted
+All keyword arguments of :class:`~pymoo_hmobbpso.swarm.engine.MultiObjectiveSwarm` are accepted
 (``pop_size``, ``archive_size``, ``infeasible_archive_size``, ``variant``, ``F``,
 ``infeasible_leader_probability``, ...). The DE repair runs in all four, as in the paper.
 """
@@ -16,8 +16,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from pymoo_hmobbpso.swarm import MultiObjectiveSwarm
-from pymoo_hmobbpso.updates import (
+from pymoo_hmobbpso.swarm.engine import MultiObjectiveSwarm
+from pymoo_hmobbpso.swarm.updates import (
     BareBonesUpdate,
     ConstrictionUpdate,
     LinearInertiaUpdate,

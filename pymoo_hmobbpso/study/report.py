@@ -29,16 +29,12 @@ from typing import Any
 
 import numpy as np
 
+from pymoo_hmobbpso.errors import CorruptRunFile, ReportError, StudyError
 from pymoo_hmobbpso.indicators import Coverage, Spacing
 from pymoo_hmobbpso.registry import ALGORITHMS, DISPLAY_NAMES, VARIANTS
-from pymoo_hmobbpso.study import (
-    CorruptRunFile,
-    RunSpec,
-    StudyError,
-    load_manifest,
-    load_run,
-    variant_slug,
-)
+from pymoo_hmobbpso.study.design import RunSpec, variant_slug
+from pymoo_hmobbpso.study.progress import _clock
+from pymoo_hmobbpso.study.store import load_manifest, load_run
 
 __all__ = ["make_report", "load_study", "reference_points", "run_indicators", "hv_table",
            "coverage_table", "compare_hv", "StudyData", "ReportError", "REF", "ALPHA"]
@@ -57,9 +53,6 @@ PAPER_TABLES = {("paper-exp1", "rand/1"): 2, ("paper-exp1", "rand/2"): 3,
 PAPER_C_TABLES = {"paper-exp1": 5, "paper-exp2": 9}
 OBJ_NAMES = ("length", "smoothness", "safety")
 
-
-class ReportError(ValueError):
-    """The study folder has nothing to report; the message says why."""
 
 
 # --------------------------------------------------------------------------- loading
@@ -415,11 +408,6 @@ def _figure_box(data: StudyData, rows: list[dict[str, Any]], name: str, path: Pa
 
 
 # --------------------------------------------------------------------------- the report
-def _clock(seconds: float) -> str:
-    s = int(round(seconds))
-    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
-
-
 def make_report(out: str | Path, figures: bool = True) -> Path:
     """Write ``report.md``, ``tables/`` and ``figures/`` of the study in ``out``; its path."""
     data = load_study(out)

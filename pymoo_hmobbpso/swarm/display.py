@@ -18,7 +18,7 @@ __all__ = ["SwarmOutput"]
 
 
 class SwarmOutput(Output):
-    """pymoo ``Output`` for :class:`~pymoo_hmobbpso.swarm.MultiObjectiveSwarm`."""
+    """pymoo ``Output`` for :class:`~pymoo_hmobbpso.swarm.engine.MultiObjectiveSwarm`."""
 
     def __init__(self) -> None:
         super().__init__()

@@ -29,7 +29,7 @@ import numpy as np
 from pymoo.core.population import Population
 from pymoo.core.survival import Survival
 
-from pymoo_hmobbpso.domination import (
+from pymoo_hmobbpso.swarm.domination import (
     crowding_distance,
     non_dominated,
     truncate_by_crowding,
@@ -50,7 +50,7 @@ def archive_selection(
     """(indices, crowding) of the rows of ``F`` (n, k) that form the archive.
 
     The rows are made distinct (first occurrence kept), filtered to the non-dominated ones
-    and truncated by :func:`~pymoo_hmobbpso.domination.truncate_by_crowding` to ``n_keep``;
+    and truncated by :func:`~pymoo_hmobbpso.swarm.domination.truncate_by_crowding` to ``n_keep``;
     ``crowding`` is the survivors' crowding distance among themselves.
     """
     if len(F) == 0:

@@ -24,6 +24,7 @@ from matplotlib.backend_bases import FigureCanvasBase
 from matplotlib.figure import Figure
 from matplotlib.widgets import Button, CheckButtons, RadioButtons, TextBox
 
+from pymoo_hmobbpso.optimise import optimise
 from pymoo_hmobbpso.plotting import (
     HIGHLIGHT_COLOR,
     plot_front,
@@ -33,7 +34,14 @@ from pymoo_hmobbpso.plotting import (
     reference_paths,
 )
 from pymoo_hmobbpso.problem import PathPlanning
-from pymoo_hmobbpso.registry import ALGORITHMS, DISPLAY_NAMES, VARIANTS, uses_variant
+from pymoo_hmobbpso.registry import (
+    ALGORITHMS,
+    DISPLAY_NAMES,
+    VARIANTS,
+    check_algorithm,
+    display_name,
+    uses_variant,
+)
 from pymoo_hmobbpso.scenario import Scenario, ScenarioError
 
 __all__ = ["PlannerWindow"]
@@ -67,8 +75,7 @@ class PlannerWindow:
                  variant: str = "rand/1", n_gen: int = 100, pop_size: int = 50, seed: int = 1,
                  n_lines: int = 8, alpha: float = 1.0, reference: bool = False,
                  fig: Figure | None = None) -> None:
-        if algorithm not in ALGORITHMS:
-            raise ValueError(f"unknown algorithm {algorithm!r}; known: {', '.join(ALGORITHMS)}")
+        algorithm = check_algorithm(algorithm)
         if variant not in VARIANTS:
             raise ValueError(f"unknown DE variant {variant!r}; known: {', '.join(VARIANTS)}")
         self.algorithm = algorithm
@@ -191,8 +198,7 @@ class PlannerWindow:
 
     def set_algorithm(self, name: str) -> None:
         """Select the algorithm by registry name (``hmobbpso``, ..., ``nsga2``)."""
-        if name not in ALGORITHMS:
-            raise ValueError(f"unknown algorithm {name!r}; known: {', '.join(ALGORITHMS)}")
+        name = check_algorithm(name)
         self.algorithm = name
         self._set_status(f"algorithm {DISPLAY_NAMES.get(name, name)}; press Run")
 
@@ -216,19 +222,19 @@ class PlannerWindow:
 
     def run(self) -> int:
         """Optimise with the current selections; returns the number of front paths."""
-        from pymoo_hmobbpso.cli import _display_name, optimise
-
         if self._busy:
             return 0 if self.X is None else len(self.X)
         self._busy = True
         variant = self.variant if uses_variant(self.algorithm) else None
-        name = _display_name(self.algorithm, variant)
+        name = display_name(self.algorithm, variant)
         self._set_status(f"running {name}...")
         try:
-            X, F = optimise(self.problem, self.algorithm, variant, pop_size=self.pop_size,
-                            n_gen=self.n_gen, seed=self.seed, callback=self._progress)
+            front = optimise(self.problem, self.algorithm, variant=variant,
+                             pop_size=self.pop_size, termination=("n_gen", self.n_gen),
+                             seed=self.seed, callback=self._progress)
         finally:
             self._busy = False
+        X, F = (front.X, front.F) if len(front) else (None, None)
         self.X, self.F = X, F
         self.run_title = f"{name}, {self.n_gen} generations"
         if X is None:

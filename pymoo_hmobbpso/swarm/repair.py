@@ -26,6 +26,8 @@ from pymoo.core.population import Population
 from pymoo.core.repair import Repair
 from pymoo.util import default_random_state
 
+from pymoo_hmobbpso.checks import check_choice, check_float
+
 __all__ = ["DERepair", "VARIANTS", "mutation_probability"]
 
 #: variant name -> number of distinct archive members it needs
@@ -37,20 +39,15 @@ def _is_real(value: object) -> bool:
 
 
 def check_variant(variant: object, allow_none: bool = False) -> str | None:
-    """``variant`` if it names a DE variant (or is None and ``allow_none``); else ValueError."""
+    """``variant`` if it names a DE variant (or is None and ``allow_none``); else an error."""
     if variant is None and allow_none:
         return None
-    if not isinstance(variant, str) or variant not in VARIANTS:  # a list is not hashable
-        allowed = ", ".join(repr(v) for v in VARIANTS) + (" or None" if allow_none else "")
-        raise ValueError(f"variant must be one of {allowed}; got {variant!r}")
-    return variant
+    return check_choice(variant, "DE variant", VARIANTS)
 
 
 def check_scale_factor(F: object) -> float:
-    """``F`` as a float if it is a finite number > 0; else ValueError."""
-    if not _is_real(F) or not np.isfinite(F) or F <= 0:
-        raise ValueError(f"F (the DE scale factor) must be a finite number > 0; got {F!r}")
-    return float(F)
+    """``F``, the DE scale factor, as a float in (0, 2] (Storn and Price's range)."""
+    return check_float(F, "F (the DE scale factor)", 0.0, 2.0, low_open=True)
 
 
 def mutation_probability(cv: np.ndarray) -> np.ndarray:

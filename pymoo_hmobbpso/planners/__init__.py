@@ -1,0 +1,31 @@
+"""Exact reference planners: the best paths the encoding can express, and the true shortest path.
+
+How they work is in ``docs/planners.md``.
+"""
+
+from pymoo_hmobbpso.planners.base import (
+    DEFAULT_RESOLUTION,
+    NoPathError,
+    PlannedPath,
+    PlannerSeedingWarning,
+)
+from pymoo_hmobbpso.planners.encoded import (
+    safest_encoded_path,
+    shortest_encoded_path,
+    tradeoff_encoded_paths,
+)
+from pymoo_hmobbpso.planners.sampling import PlannerSampling, resolve_sampling
+from pymoo_hmobbpso.planners.visibility import shortest_path
+
+__all__ = [
+    "DEFAULT_RESOLUTION",
+    "NoPathError",
+    "PlannedPath",
+    "PlannerSampling",
+    "PlannerSeedingWarning",
+    "resolve_sampling",
+    "safest_encoded_path",
+    "shortest_encoded_path",
+    "shortest_path",
+    "tradeoff_encoded_paths",
+]

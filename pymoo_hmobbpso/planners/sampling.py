@@ -1,0 +1,115 @@
+"""Seeding a population with planned paths (a pymoo ``Sampling``)."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+from pymoo.core.sampling import Sampling
+from pymoo.operators.sampling.rnd import FloatRandomSampling
+
+from pymoo_hmobbpso.planners.base import (
+    DEFAULT_RESOLUTION,
+    NoPathError,
+    PlannerSeedingWarning,
+    _check_problem,
+    _check_resolution,
+)
+from pymoo_hmobbpso.planners.encoded import (
+    safest_encoded_path,
+    shortest_encoded_path,
+    tradeoff_encoded_paths,
+)
+from pymoo_hmobbpso.problem import PathPlanning
+
+_SEED_CACHE: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+
+
+class PlannerSampling(Sampling):
+    """Initial population seeded with the exact planners' paths; the rest random.
+
+    The first rows are the shortest encoded path, the safest encoded path and trade-off
+    paths between them (the shortest grid path keeping each of a ladder of clearance
+    levels, see :func:`tradeoff_encoded_paths`); together ``n_seeds`` rows (a count, or a
+    fraction of the population when a float < 1). The remaining rows are uniform in the
+    bounds, drawn from the ``random_state`` pymoo passes, so a seeded run is reproducible.
+    Planner results are cached per (scenario, encoding, resolution). On a map where no
+    encoded path is collision-free every row is random (with a
+    :class:`PlannerSeedingWarning`).
+
+    Works with any pymoo algorithm that takes ``sampling=`` (e.g. ``NSGA2``) and with the
+    swarms of this package (``sampling="planner"``).
+    """
+
+    def __init__(self, n_seeds: int | float = 0.2, resolution: int = DEFAULT_RESOLUTION,
+                 tradeoff_resolution: int = 120) -> None:
+        super().__init__()
+        if isinstance(n_seeds, bool) or not isinstance(n_seeds, (int, float, np.number)) \
+                or not np.isfinite(n_seeds) or n_seeds < 0 \
+                or (isinstance(n_seeds, (float, np.floating)) and n_seeds > 1):
+            raise ValueError(
+                f"n_seeds must be a count >= 0 or a fraction in [0, 1], got {n_seeds!r}")
+        self.n_seeds = n_seeds
+        self.resolution = _check_resolution(resolution)
+        self.tradeoff_resolution = _check_resolution(tradeoff_resolution)
+
+    def _count(self, n_samples: int) -> int:
+        if isinstance(self.n_seeds, (float, np.floating)):
+            return min(n_samples, int(round(self.n_seeds * n_samples)))
+        return min(n_samples, int(self.n_seeds))
+
+    def seeds(self, problem: PathPlanning, n: int) -> np.ndarray:
+        """Up to n planner rows: shortest, safest, then trade-off paths. Shape (<= n, m)."""
+        problem = _check_problem(problem)
+        key = (repr(problem.scenario.to_dict()), problem.n_lines, problem.wall_clearance,
+               self.resolution, self.tradeoff_resolution, n)
+        if key not in _SEED_CACHE:
+            rows = [shortest_encoded_path(problem, self.resolution).x,
+                    safest_encoded_path(problem, self.tradeoff_resolution).x]
+            if n > 2:
+                rows += [p.x for p in tradeoff_encoded_paths(
+                    problem, n, resolution=self.tradeoff_resolution)]
+            X = np.unique(np.asarray(rows), axis=0)
+            # shortest and safest first, trade-offs by length
+            order = np.argsort(problem.length(X))
+            X = X[order]
+            first = [np.flatnonzero((X == r).all(axis=1))[0] for r in rows[:2]]
+            rest = [k for k in range(len(X)) if k not in first]
+            picked = list(dict.fromkeys(first))
+            rest = np.asarray(rest, dtype=np.int64)
+            if len(rest) > n - len(picked) > 0:  # spread the trade-offs evenly
+                rest = rest[np.round(np.linspace(0, len(rest) - 1, n - len(picked))).astype(int)]
+            X = X[picked + list(rest)][:n]
+            if len(_SEED_CACHE) > 32:
+                _SEED_CACHE.clear()
+            _SEED_CACHE[key] = X
+        return _SEED_CACHE[key].copy()
+
+    def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
+        k = self._count(n_samples)
+        S = np.zeros((0, problem.n_var))
+        if k > 0:
+            try:
+                S = self.seeds(problem, k)
+            except NoPathError as exc:
+                warnings.warn(f"planner seeding skipped: {exc}", PlannerSeedingWarning,
+                              stacklevel=2)
+        R = FloatRandomSampling()._do(problem, n_samples - len(S), random_state=random_state)
+        return np.vstack([S, R])
+
+
+def resolve_sampling(value: object = None) -> Sampling:
+    """Map a ``sampling=`` argument to a pymoo Sampling.
+
+    ``None`` or ``"random"`` -> ``FloatRandomSampling()`` (the paper's initialisation);
+    ``"planner"`` -> :class:`PlannerSampling` with its defaults; a ``Sampling`` instance is
+    returned unchanged. Anything else raises ``ValueError``.
+    """
+    if value is None or (isinstance(value, str) and value == "random"):
+        return FloatRandomSampling()
+    if isinstance(value, str) and value == "planner":
+        return PlannerSampling()
+    if isinstance(value, Sampling):
+        return value
+    raise ValueError(
+        f"sampling must be 'random', 'planner' or a pymoo Sampling instance, got {value!r}")
