@@ -1,0 +1,150 @@
+"""HMOBBPSO2's ablation: from the paper's HMOBBPSO to HMOBBPSO2, one mechanism at a time.
+
+Every row runs at equal evaluations (``("n_eval", 10000)`` by default, local moves and
+repairs included) on the same seeds; HV ratio to the map's reference front
+(``benchmarks/reference.py``: provisional until ``PathPlanning.pareto_front`` exists, and
+then united with every front measured here), best-length gap to the encoded optimum,
+collision-free runs. Each row's p-value is a two-sided Wilcoxon rank-sum test of its HV
+ratios against the previous row's on the same map.
+
+    python benchmarks/ablation.py --seeds 30 --jobs 2 --json benchmarks/results/ablation.json
+    python benchmarks/ablation.py --seeds 5 --maps cluttered --rows paper a100 uniform
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+from scipy.stats import ranksums
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from benchmarks.reference import MAPS, Reference, encoded_optimum, feasible_front, length_gap
+
+#: row name -> (label, HMOBBPSO2 keyword arguments, or None for the paper's class)
+PAPER = dict(archive_size=10, leader="crowding", mutation_rate=0.0, local_moves=0,
+             repair="paper")
+ROWS: dict[str, tuple[str, dict | None]] = {
+    "paper": ("HMOBBPSO (paper, rand/1)", None),
+    "norepair": ("HMOBBPSO, no DE repair", {"variant": None}),
+    "a100": ("HMOBBPSO2 core + archive 100", {**PAPER, "archive_size": 100}),
+    "uniform": ("+ uniform leaders", {**PAPER, "archive_size": 100, "leader": "uniform"}),
+    "pm": ("+ turbulence (PM, 1/n)", {**PAPER, "archive_size": 100, "leader": "uniform",
+                                      "mutation_rate": None}),
+    "moves": ("+ path moves (0.2 N)", {**PAPER, "archive_size": 100, "leader": "uniform",
+                                       "mutation_rate": None, "local_moves": 0.2}),
+    "nrep": ("- DE repair (= HMOBBPSO2)", {}),
+    "greedy": ("greedy repair instead", {"repair": "greedy"}),
+    "restart": ("+ restarts (30 gens)", {"stagnation": 30}),
+    "a50": ("HMOBBPSO2, archive 50", {"archive_size": 50}),
+    "moves10": ("HMOBBPSO2, 0.1 N path moves", {"local_moves": 0.1}),
+    "moves40": ("HMOBBPSO2, 0.4 N path moves", {"local_moves": 0.4}),
+}
+DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep", "greedy",
+                "restart")
+
+
+def make(row: str):
+    kwargs = ROWS[row][1]
+    if kwargs is None or "variant" in kwargs:
+        from pymoo_hmobbpso.swarm.algorithms import HMOBBPSO
+
+        return HMOBBPSO(**(kwargs or {}))
+    from pymoo_hmobbpso.swarm.hmobbpso2 import HMOBBPSO2
+
+    return HMOBBPSO2(**kwargs)
+
+
+def run_one(task):
+    from pymoo.optimize import minimize
+
+    from pymoo_hmobbpso.problem import PathPlanning
+    from pymoo_hmobbpso.scenario import Scenario
+
+    name, row, seed, n_eval = task
+    problem = PathPlanning(Scenario.builtin(name))
+    t = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = minimize(problem, make(row), ("n_eval", n_eval), seed=seed)
+    wall = time.perf_counter() - t
+    F = feasible_front(problem, res.X)
+    return {"map": name, "row": row, "seed": seed, "wall": wall,
+            "n_eval": int(res.algorithm.evaluator.n_eval), "F": F.tolist()}
+
+
+def summarise(runs, maps, rows):
+    refs = {m: Reference(m) for m in maps}
+    for r in runs:
+        refs[r["map"]].add(np.asarray(r["F"]).reshape(-1, 3))
+    opt = {m: encoded_optimum(m) for m in maps}
+    table = []
+    for m in maps:
+        prev = None
+        for row in rows:
+            rs = [r for r in runs if r["map"] == m and r["row"] == row]
+            if not rs:
+                continue
+            Fs = [np.asarray(r["F"]).reshape(-1, 3) for r in rs]
+            hv = np.array([refs[m].hv_ratio(F) for F in Fs])
+            gaps = [length_gap(F, opt[m]) for F in Fs if len(F)]
+            p = float(ranksums(hv, prev).pvalue) if prev is not None else float("nan")
+            table.append({
+                "map": m, "row": row, "label": ROWS[row][0], "n": len(rs),
+                "feasible": sum(len(F) > 0 for F in Fs), "hv": float(np.median(hv)),
+                "hv_mean": float(hv.mean()), "p_vs_prev": p,
+                "gap": float(np.median(gaps)) if gaps else float("nan"),
+                "size": float(np.median([len(F) for F in Fs])),
+                "n_eval": float(np.median([r["n_eval"] for r in rs])),
+                "wall": float(np.median([r["wall"] for r in rs])),
+                "reference": refs[m].label,
+            })
+            prev = hv
+    return table
+
+
+def print_table(table):
+    print("| map | row | feasible | HV ratio median | p vs previous row | length gap median "
+          "| front size | n_eval | s/run |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for t in table:
+        p = "" if np.isnan(t["p_vs_prev"]) else f"{t['p_vs_prev']:.3g}"
+        print(f"| {t['map']} | {t['label']} | {t['feasible']}/{t['n']} | {t['hv']:.4f} | {p} "
+              f"| {100 * t['gap']:.2f} % | {t['size']:.0f} | {t['n_eval']:.0f} "
+              f"| {t['wall']:.2f} |")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--maps", nargs="+", default=list(MAPS))
+    ap.add_argument("--rows", nargs="+", default=list(DEFAULT_ROWS), choices=list(ROWS))
+    ap.add_argument("--seeds", type=int, default=30)
+    ap.add_argument("--n-eval", type=int, default=10000)
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--json", type=Path)
+    args = ap.parse_args()
+    tasks = [(m, row, s, args.n_eval) for s in range(1, args.seeds + 1)
+             for m in args.maps for row in args.rows]
+    t0 = time.perf_counter()
+    if args.jobs > 1:
+        with ProcessPoolExecutor(args.jobs) as ex:
+            runs = list(ex.map(run_one, tasks, chunksize=4))
+    else:
+        runs = [run_one(t) for t in tasks]
+    table = summarise(runs, args.maps, args.rows)
+    print_table(table)
+    print(f"\n{len(runs)} runs in {time.perf_counter() - t0:.0f} s; reference: "
+          f"{table[0]['reference'] if table else '-'}")
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps({"table": table, "runs": runs}))
+
+
+if __name__ == "__main__":
+    main()

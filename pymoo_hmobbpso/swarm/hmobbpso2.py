@@ -1,0 +1,478 @@
+"""HMOBBPSO2: this package's improved multi-objective bare-bones swarm (beyond the paper).
+
+The paper's HMOBBPSO (:class:`~pymoo_hmobbpso.swarm.algorithms.HMOBBPSO`) is kept as
+published; this is the method the package recommends. What it changes, each part kept
+because an ablation at equal evaluations showed it helps (``docs/algorithms.md``,
+``benchmarks/ablation.py``):
+
+- a feasible archive of 100 members (the paper: 10), so the reported front is as large
+  as the front users want;
+- leaders drawn uniformly from the archive instead of by a crowding tournament, in which
+  the few infinite-crowding extremes win most picks;
+- a bare-bones update whose spread does not collapse: polynomial mutation ("turbulence")
+  of each coordinate with probability ``mutation_rate``;
+- for :class:`~pymoo_hmobbpso.PathPlanning`, path-aware local moves of feasible archive
+  members (shortcuts and string pulling, :mod:`pymoo_hmobbpso.swarm.pathmoves`); nothing
+  on other problems;
+- optional: the DE repair (``repair="paper"`` the paper's, ``"greedy"`` one that keeps a
+  mutant only if its constraint degree falls) and restarts of stagnating particles; both
+  off by default (see the ablation).
+
+Every evaluation, local moves and repairs included, counts in ``evaluator.n_eval``, and a
+run with ``("n_eval", E)`` evaluates exactly E solutions (the last batch is cut).
+
+The swarm's state lives in numpy arrays; pymoo Populations are built only where pymoo's
+interfaces read them (``pop``, ``opt`` and the result), so a run costs little more than its
+evaluations. The problem is evaluated directly (``Problem.evaluate``) and the evaluations
+are added to ``evaluator.n_eval``; constraint degrees follow pymoo's default rule
+(sum of positive G, plus |H| beyond 1e-4).
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+import numpy as np
+from pymoo.core.algorithm import Algorithm
+from pymoo.core.population import Population
+from pymoo.core.sampling import Sampling
+from pymoo.operators.sampling.rnd import FloatRandomSampling
+
+from pymoo_hmobbpso.checks import check_choice, check_float, check_int, check_probability
+from pymoo_hmobbpso.errors import HMOBBPSOError
+from pymoo_hmobbpso.swarm.archives import archive_selection, binary_tournament
+from pymoo_hmobbpso.swarm.display import SwarmOutput
+from pymoo_hmobbpso.swarm.domination import constrained_relation
+from pymoo_hmobbpso.swarm.engine import NoFeasibleSolutionWarning, _caller_stacklevel, run_length
+from pymoo_hmobbpso.swarm.pathmoves import path_moves, supports_path_moves
+from pymoo_hmobbpso.swarm.repair import mutation_probability
+
+__all__ = ["HMOBBPSO2", "LEADERS", "REPAIRS"]
+
+#: leader selection rules: uniform over the archive, or the paper's crowding tournament
+LEADERS = ("uniform", "crowding")
+#: repair rules: none, the paper's DE repair (eq. 10), the greedy repair
+REPAIRS = ("none", "paper", "greedy")
+
+
+class _Set:
+    """Rows of X, F, cv and the raw G, H of a set of evaluated solutions (plain arrays)."""
+
+    __slots__ = ("X", "F", "cv", "G", "H", "crowding")
+
+    def __init__(self, X, F, cv, G, H, crowding=None):
+        self.X, self.F, self.cv, self.G, self.H = X, F, cv, G, H
+        self.crowding = crowding
+
+    @classmethod
+    def empty(cls, n_var: int, n_obj: int, n_g: int, n_h: int) -> _Set:
+        return cls(np.zeros((0, n_var)), np.zeros((0, n_obj)), np.zeros(0),
+                   np.zeros((0, n_g)), np.zeros((0, n_h)), np.zeros(0))
+
+    def __len__(self) -> int:
+        return len(self.cv)
+
+    def take(self, idx) -> _Set:
+        return _Set(self.X[idx], self.F[idx], self.cv[idx], self.G[idx], self.H[idx])
+
+    def concat(self, other: _Set) -> _Set:
+        return _Set(*(np.concatenate([a, b]) for a, b in (
+            (self.X, other.X), (self.F, other.F), (self.cv, other.cv),
+            (self.G, other.G), (self.H, other.H))))
+
+    def put(self, mask: np.ndarray, other: _Set) -> None:
+        """Rows at the boolean ``mask`` become ``other``'s, in place."""
+        self.X[mask], self.F[mask], self.cv[mask] = other.X, other.F, other.cv
+        self.G[mask], self.H[mask] = other.G, other.H
+
+    def copy(self) -> _Set:
+        return _Set(self.X.copy(), self.F.copy(), self.cv.copy(), self.G.copy(), self.H.copy())
+
+    def population(self) -> Population:
+        if len(self) == 0:
+            return Population.empty()
+        pop = Population.new(X=self.X, F=self.F, G=self.G, H=self.H)
+        if self.crowding is not None and len(self.crowding) == len(self):
+            pop.set("crowding", self.crowding)
+        return pop
+
+
+def _polynomial_mutation(X, xl, xu, rate, eta, rng):
+    """Deb's polynomial mutation of each coordinate with probability ``rate`` (in the box)."""
+    do = rng.random(X.shape) < rate
+    u = rng.random(X.shape)
+    if not do.any():
+        return X
+    span = np.where(xu > xl, xu - xl, 1.0)
+    d1, d2 = (X - xl) / span, (xu - X) / span
+    p = 1.0 / (eta + 1.0)
+    lo = u < 0.5
+    v_lo = 2.0 * u + (1.0 - 2.0 * u) * (1.0 - d1) ** (eta + 1.0)
+    v_hi = 2.0 * (1.0 - u) + 2.0 * (u - 0.5) * (1.0 - d2) ** (eta + 1.0)
+    dq = np.where(lo, np.maximum(v_lo, 0.0) ** p - 1.0, 1.0 - np.maximum(v_hi, 0.0) ** p)
+    return np.clip(np.where(do, X + dq * span, X), xl, xu)
+
+
+class HMOBBPSO2(Algorithm):
+    """This package's improved multi-objective bare-bones PSO (see the module docstring).
+
+    Parameters
+    ----------
+    pop_size
+        Particles N (default 50).
+    archive_size
+        Capacity of the feasible archive, the reported front (default 100).
+    infeasible_archive_size
+        Capacity of the infeasible archive that leads the swarm while nothing feasible is
+        known (default 10, the paper's).
+    leader
+        ``"uniform"`` (default: each particle's leader is a uniformly drawn archive member)
+        or ``"crowding"`` (the paper's binary tournament on crowding distance).
+    p_gauss
+        Per-coordinate probability of the Gaussian draw in the bare-bones update (eq. 13).
+    mutation_rate
+        Per-coordinate probability of polynomial mutation after the update; None (default)
+        means 1 / n_var, 0 switches it off.
+    mutation_eta
+        Distribution index of the polynomial mutation (default 20).
+    local_moves
+        Path-aware local moves per generation on a ``PathPlanning`` (shortcuts and string
+        pulling of feasible archive members, evaluated with the swarm and offered to the
+        archive): a count, or a share of ``pop_size`` when a float < 1 (default 0.2, i.e.
+        10 for N = 50). Ignored on other problems.
+    repair
+        ``"none"`` (default), ``"paper"`` (the paper's DE repair, rand/1) or ``"greedy"``
+        (DE toward the nearest feasible member, kept only if the constraint degree falls).
+    F
+        DE scale factor of the repair (default 0.5).
+    stagnation
+        Re-draw a particle uniformly in the box when its personal best has not changed for
+        this many generations; None (default) never.
+    sampling
+        ``"random"`` (default), ``"planner"`` (for ``PathPlanning``: part of the swarm seeded
+        with the exact planners' paths) or a pymoo ``Sampling``.
+    """
+
+    def __init__(
+        self,
+        pop_size: int = 50,
+        archive_size: int = 100,
+        infeasible_archive_size: int = 10,
+        leader: str = "uniform",
+        p_gauss: float = 0.5,
+        mutation_rate: float | None = None,
+        mutation_eta: float = 20.0,
+        local_moves: int | float = 0.2,
+        repair: str | None = "none",
+        F: float = 0.5,
+        stagnation: int | None = None,
+        sampling: Sampling | str | None = None,
+        output: Any = None,
+        **kwargs: Any,
+    ) -> None:
+        super().__init__(output=SwarmOutput() if output is None else output, **kwargs)
+        self.pop_size = check_int(pop_size, "pop_size", 1)
+        self.archive_size = check_int(archive_size, "archive_size", 1)
+        self.infeasible_archive_size = check_int(
+            infeasible_archive_size, "infeasible_archive_size", 1)
+        self.leader = check_choice(leader, "leader", LEADERS)
+        self.p_gauss = check_probability(p_gauss, "p_gauss")
+        self.mutation_rate = None if mutation_rate is None else check_probability(
+            mutation_rate, "mutation_rate")
+        self.mutation_eta = check_float(mutation_eta, "mutation_eta", 0.0, low_open=True)
+        if isinstance(local_moves, float) and not isinstance(local_moves, bool) \
+                and 0.0 <= local_moves < 1.0:
+            self.local_moves: int | float = float(local_moves)
+        else:
+            self.local_moves = check_int(local_moves, "local_moves (a count or a share < 1)", 0)
+        self.repair = check_choice("none" if repair is None else repair, "repair", REPAIRS)
+        self.F = check_float(F, "F (the DE scale factor)", 0.0, 2.0, low_open=True)
+        self.stagnation = None if stagnation is None else check_int(stagnation, "stagnation", 1)
+        if sampling is None or (isinstance(sampling, str) and sampling == "random"):
+            sampling = FloatRandomSampling()
+        elif isinstance(sampling, str):
+            from pymoo_hmobbpso.planners import resolve_sampling  # scipy only when asked for
+
+            try:
+                sampling = resolve_sampling(sampling)
+            except ValueError as exc:
+                raise HMOBBPSOError(str(exc)) from None
+        if not isinstance(sampling, Sampling):
+            raise HMOBBPSOError(
+                f"sampling must be 'random', 'planner' or a pymoo Sampling, got {sampling!r}")
+        self.sampling = sampling
+        self.leaders: np.ndarray | None = None
+        self.n_local = self.n_repaired = 0
+        #: evaluations by kind over the run: swarm updates, local moves, repairs
+        self.counts = {"swarm": 0, "local": 0, "repair": 0}
+        self._budget = np.inf
+
+    # ------------------------------------------------------------------ pymoo's views
+    @property
+    def pop(self) -> Population | None:  # type: ignore[override]
+        """The swarm's current positions as a Population (built when read)."""
+        s = self.__dict__.get("_swarm")
+        return None if s is None else s.population()
+
+    @pop.setter
+    def pop(self, value: Any) -> None:  # pymoo's base assigns it; the arrays are the state
+        pass
+
+    @property
+    def opt(self) -> Population | None:  # type: ignore[override]
+        """The feasible archive as a Population (the run's result)."""
+        a = self.__dict__.get("_feasible")
+        return None if a is None else a.population()
+
+    @opt.setter
+    def opt(self, value: Any) -> None:
+        pass
+
+    @property
+    def feasible_archive(self) -> Population:
+        """Feasible archive, with ``"crowding"``."""
+        return self._feasible.population()
+
+    @property
+    def infeasible_archive(self) -> Population:
+        """Infeasible archive, with ``"crowding"``."""
+        return self._infeasible.population()
+
+    @property
+    def pbest(self) -> Population:
+        """Personal bests, one per particle."""
+        return self._pbest.population()
+
+    # ------------------------------------------------------------------ lifecycle
+    def _setup(self, problem: Any, **kwargs: Any) -> None:
+        xl, xu = problem.bounds()
+        if xl is None or xu is None or not (np.all(np.isfinite(xl)) and np.all(np.isfinite(xu))):
+            raise HMOBBPSOError(
+                "HMOBBPSO2 needs a problem with finite bounds xl and xu "
+                "(particles are kept inside the box)")
+        self.xl = np.asarray(xl, dtype=float)
+        self.xu = np.asarray(xu, dtype=float)
+        budgets = [n for kind, n in run_length(self.termination) if kind == "n_eval"]
+        self._budget = min(budgets) if budgets else np.inf
+        self._paths = supports_path_moves(problem)
+        n_var = problem.n_var
+        self._rate = 1.0 / n_var if self.mutation_rate is None else self.mutation_rate
+        if isinstance(self.local_moves, float):
+            self._n_local = int(round(self.local_moves * self.pop_size))
+        else:
+            self._n_local = self.local_moves
+        if not self._paths:
+            self._n_local = 0
+        self._dims = (n_var, problem.n_obj, problem.n_ieq_constr, problem.n_eq_constr)
+        empty = _Set.empty(*self._dims)
+        self._feasible, self._infeasible = empty, empty.take(slice(0, 0))
+
+    def _initialize_infill(self) -> None:
+        pop = self.sampling.do(self.problem, self.pop_size, algorithm=self,
+                               random_state=self.random_state)
+        X = np.clip(np.asarray(pop.get("X"), dtype=float), self.xl, self.xu)
+        swarm = self._evaluate(X, "swarm")
+        if len(swarm) < self.pop_size:  # a budget smaller than the swarm
+            if len(swarm) == 0:
+                raise HMOBBPSOError("the evaluation budget is too small for one evaluation")
+            rows = np.arange(self.pop_size) % len(swarm)
+            swarm = swarm.take(rows)
+        self._swarm = swarm
+        self._pbest = swarm.copy()
+        self._age = np.zeros(self.pop_size, dtype=int)
+        self._update_archives(swarm)
+        self._select_leaders()
+        return None
+
+    def _initialize_advance(self, infills: Population | None = None, **kwargs: Any) -> None:
+        pass
+
+    def _infill(self) -> None:
+        return None
+
+    def _advance(self, infills: Population | None = None, **kwargs: Any) -> None:
+        X = self._update_positions()
+        n_local = self._n_local if len(self._feasible) else 0
+        if n_local:  # candidates from the archive as it stands, evaluated with the swarm
+            L, _ = path_moves(self._feasible.X, n_local, self.xl, self.xu, self.random_state)
+            X = np.vstack([X, L])
+        new = self._evaluate(X, "swarm")
+        k = min(len(new), self.pop_size)
+        if len(new) > k:
+            self.counts["swarm"] -= len(new) - k
+            self.counts["local"] += len(new) - k
+        self.n_local = len(new) - k
+        if k == 0:
+            return
+        moved = np.zeros(self.pop_size, dtype=bool)
+        moved[:k] = True
+        self._swarm.put(moved, new.take(slice(0, k)))
+        self._update_archives(new)
+        if self.repair != "none":
+            self._repair(moved)
+        self._update_personal_best(moved)
+        self._select_leaders()
+
+    def advance(self, infills: Population | None = None, **kwargs: Any) -> Any:
+        """pymoo's ``Algorithm.advance``, except that it returns None while the run goes on.
+
+        pymoo's returns ``self.opt`` after every step, and ``opt`` is built from the arrays
+        when read; ``run()`` ignores the value, so it is built only when asked for.
+        """
+        self.off = infills
+        if not self.is_initialized:
+            self.n_iter = 1
+            self._initialize_advance(infills=infills, **kwargs)
+            self.is_initialized = True
+            self._post_advance()
+        else:
+            val = self._advance(infills=infills, **kwargs)
+            if val is None or val:
+                self._post_advance()
+        if self.termination.has_terminated():
+            self.finalize()
+            return self.result()
+        return None
+
+    def _set_optimum(self) -> None:
+        pass
+
+    def _finalize(self) -> None:
+        if len(self._feasible) == 0:
+            cv = self._infeasible.cv
+            least = float(cv.min()) if len(cv) else float("nan")
+            warnings.warn(
+                f"HMOBBPSO2: no collision-free (feasible) solution was found; the least "
+                f"infeasible solution has constraint degree {least:g} "
+                "(see res.algorithm.infeasible_archive)",
+                NoFeasibleSolutionWarning,
+                stacklevel=_caller_stacklevel(),
+            )
+
+    # ------------------------------------------------------------------ steps
+    def _evaluate(self, X: np.ndarray, kind: str) -> _Set:
+        """Evaluate the rows of X the budget allows (the first ones), count them."""
+        left = self._budget - self.evaluator.n_eval
+        if left < len(X):
+            X = X[: max(int(left), 0)]
+        n_var, n_obj, n_g, n_h = self._dims
+        if len(X) == 0:
+            return _Set.empty(n_var, n_obj, n_g, n_h)
+        out = self.problem.evaluate(X, return_values_of=["F", "G", "H"],
+                                    return_as_dictionary=True)
+        F = np.asarray(out["F"], dtype=float).reshape(len(X), n_obj)
+        G = np.asarray(out["G"], dtype=float).reshape(len(X), n_g) if n_g else \
+            np.zeros((len(X), 0))
+        H = np.asarray(out["H"], dtype=float).reshape(len(X), n_h) if n_h else \
+            np.zeros((len(X), 0))
+        cv = np.maximum(G, 0.0).sum(axis=1) + np.maximum(np.abs(H) - 1e-4, 0.0).sum(axis=1)
+        self.evaluator.n_eval += len(X)
+        self.counts[kind] += len(X)
+        return _Set(X, F, cv, G, H)
+
+    def _update_archives(self, new: _Set) -> None:
+        rng = self.random_state
+        feas = new.cv <= 0.0
+        if feas.any():
+            merged = self._feasible.concat(new.take(feas))
+            idx, crowding = archive_selection(merged.F, self.archive_size, rng)
+            self._feasible = merged.take(idx)
+            self._feasible.crowding = crowding
+        if (~feas).any():
+            merged = self._infeasible.concat(new.take(~feas))
+            idx, crowding = archive_selection(
+                np.column_stack([merged.F, merged.cv]), self.infeasible_archive_size, rng)
+            self._infeasible = merged.take(idx)
+            self._infeasible.crowding = crowding
+
+    def progress(self) -> float:
+        """Share of the run done, from the termination (0 when unknown)."""
+        values = [0.0]
+        for kind, n in run_length(self.termination):
+            values.append(self.n_gen / max(n, 1) if kind == "n_gen"
+                          else self.evaluator.n_eval / max(n, 1))
+        return float(np.clip(max(values), 0.0, 1.0))
+
+    def _update_positions(self) -> np.ndarray:
+        rng = self.random_state
+        P, G = self._pbest.X, self.leaders
+        gauss = rng.random(P.shape) < self.p_gauss
+        sample = rng.normal((P + G) / 2.0, np.abs(P - G))
+        X = np.clip(np.where(gauss, sample, P), self.xl, self.xu)
+        if self._rate > 0:
+            X = _polynomial_mutation(X, self.xl, self.xu, self._rate, self.mutation_eta, rng)
+        if self.stagnation is not None:
+            stale = self._age >= self.stagnation
+            if stale.any():
+                X[stale] = rng.uniform(self.xl, self.xu, size=(int(stale.sum()), len(self.xl)))
+                self._age[stale] = 0
+                self._restart = stale
+            else:
+                self._restart = None
+        return X
+
+    def _update_personal_best(self, moved: np.ndarray) -> None:
+        swarm, pbest = self._swarm, self._pbest
+        rel = constrained_relation(swarm.F, swarm.cv, pbest.F, pbest.cv)
+        coin = self.random_state.random(len(rel)) < 0.5
+        replace = moved & ((rel > 0) | ((rel == 0) & coin))
+        restart = getattr(self, "_restart", None)
+        if restart is not None:
+            replace |= restart & moved
+            self._restart = None
+        self._age += 1
+        self._age[replace] = 0
+        if replace.any():
+            pbest.put(replace, swarm.take(replace))
+
+    def _select_leaders(self) -> None:
+        rng = self.random_state
+        n = self.pop_size
+        archive = self._feasible if len(self._feasible) else self._infeasible
+        if len(archive) == 0:
+            raise RuntimeError("both archives are empty: the problem returned no usable F")
+        if self.leader == "uniform" and archive is self._feasible:
+            pick = rng.integers(len(archive), size=n)
+        else:
+            pick = binary_tournament(archive.crowding, n, rng)
+        self.leaders = archive.X[pick]
+
+    def _repair(self, moved: np.ndarray) -> None:
+        """DE repair of infeasible particles (the paper's or the greedy one)."""
+        self.n_repaired = 0
+        A = self._feasible
+        if len(A) < 2:
+            return
+        rng = self.random_state
+        swarm = self._swarm
+        u = rng.random(self.pop_size)
+        rows = np.flatnonzero(moved & (swarm.cv > 0) & (u <= mutation_probability(swarm.cv)))
+        if len(rows) == 0:
+            return
+        keys = rng.random((len(rows), len(A)))
+        r = np.argsort(keys, axis=1)[:, :2]
+        Xi = swarm.X[rows]
+        diff = self.F * (A.X[r[:, 0]] - A.X[r[:, 1]])
+        if self.repair == "paper":
+            trial = Xi + diff
+        else:  # pulled toward the nearest feasible member (decision space)
+            d = ((Xi[:, None, :] - A.X[None, :, :]) ** 2).sum(axis=2)
+            near = A.X[np.argmin(d, axis=1)]
+            trial = Xi + self.F * (near - Xi) + diff
+        trial = np.clip(trial, self.xl, self.xu)
+        mutants = self._evaluate(trial, "repair")
+        k = len(mutants)
+        if k == 0:
+            return
+        rows = rows[:k]
+        self._update_archives(mutants)
+        if self.repair == "greedy":
+            better = mutants.cv < swarm.cv[rows]
+            rows, mutants = rows[better], mutants.take(better)
+        mask = np.zeros(self.pop_size, dtype=bool)
+        mask[rows] = True
+        order = np.argsort(rows)
+        swarm.put(mask, mutants.take(order))
+        self.n_repaired = len(rows)
+
