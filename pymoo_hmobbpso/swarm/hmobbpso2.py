@@ -45,13 +45,20 @@ from pymoo_hmobbpso.swarm.archives import archive_selection, binary_tournament
 from pymoo_hmobbpso.swarm.display import SwarmOutput
 from pymoo_hmobbpso.swarm.domination import constrained_relation
 from pymoo_hmobbpso.swarm.engine import NoFeasibleSolutionWarning, _caller_stacklevel, run_length
-from pymoo_hmobbpso.swarm.pathmoves import path_moves, supports_path_moves
+from pymoo_hmobbpso.swarm.pathmoves import (
+    PathSampling,
+    path_moves,
+    random_paths,
+    supports_path_moves,
+)
 from pymoo_hmobbpso.swarm.repair import mutation_probability
 
 __all__ = ["HMOBBPSO2", "LEADERS", "REPAIRS"]
 
 #: leader selection rules: uniform over the archive, or the paper's crowding tournament
 LEADERS = ("uniform", "crowding")
+#: whose paths the local moves start from: archive members, personal bests, half each
+SOURCES = ("archive", "pbest", "mixed")
 #: repair rules: none, the paper's DE repair (eq. 10), the greedy repair
 REPAIRS = ("none", "paper", "greedy")
 
@@ -136,6 +143,10 @@ class HMOBBPSO2(Algorithm):
         means 1 / n_var, 0 switches it off.
     mutation_eta
         Distribution index of the polynomial mutation (default 20).
+    init_samples
+        Solutions sampled for the initial swarm, as a multiple of ``pop_size`` (default 1);
+        with more, all are evaluated and offered to the archives and the best N (feasible
+        by non-dominated rank, then the least infeasible) start the swarm.
     local_moves
         Path-aware local moves per generation on a ``PathPlanning`` (shortcuts and string
         pulling of feasible archive members, evaluated with the swarm and offered to the
@@ -147,10 +158,13 @@ class HMOBBPSO2(Algorithm):
     F
         DE scale factor of the repair (default 0.5).
     stagnation
-        Re-draw a particle uniformly in the box when its personal best has not changed for
+        Re-draw a particle (a smooth random path on a ``PathPlanning``, else uniformly in
+        the box) when its personal best has not changed for
         this many generations; None (default) never.
     sampling
-        ``"random"`` (default), ``"planner"`` (for ``PathPlanning``: part of the swarm seeded
+        ``"paths"`` (default: :class:`~pymoo_hmobbpso.swarm.pathmoves.PathSampling`, smooth
+        random paths on a ``PathPlanning``, uniform on other problems), ``"random"``
+        (uniform in the box), ``"planner"`` (for ``PathPlanning``: part of the swarm seeded
         with the exact planners' paths) or a pymoo ``Sampling``.
     """
 
@@ -163,7 +177,10 @@ class HMOBBPSO2(Algorithm):
         p_gauss: float = 0.5,
         mutation_rate: float | None = None,
         mutation_eta: float = 20.0,
+        init_samples: float = 1.0,
         local_moves: int | float = 0.2,
+        local_source: str = "archive",
+        splice: float = 0.0,
         repair: str | None = "none",
         F: float = 0.5,
         stagnation: int | None = None,
@@ -186,10 +203,15 @@ class HMOBBPSO2(Algorithm):
             self.local_moves: int | float = float(local_moves)
         else:
             self.local_moves = check_int(local_moves, "local_moves (a count or a share < 1)", 0)
+        self.init_samples = check_float(init_samples, "init_samples", 1.0)
+        self.local_source = check_choice(local_source, "local_source", SOURCES)
+        self.splice = check_probability(splice, "splice")
         self.repair = check_choice("none" if repair is None else repair, "repair", REPAIRS)
         self.F = check_float(F, "F (the DE scale factor)", 0.0, 2.0, low_open=True)
         self.stagnation = None if stagnation is None else check_int(stagnation, "stagnation", 1)
-        if sampling is None or (isinstance(sampling, str) and sampling == "random"):
+        if sampling is None or (isinstance(sampling, str) and sampling == "paths"):
+            sampling = PathSampling()
+        elif isinstance(sampling, str) and sampling == "random":
             sampling = FloatRandomSampling()
         elif isinstance(sampling, str):
             from pymoo_hmobbpso.planners import resolve_sampling  # scipy only when asked for
@@ -262,6 +284,7 @@ class HMOBBPSO2(Algorithm):
             self._n_local = int(round(self.local_moves * self.pop_size))
         else:
             self._n_local = self.local_moves
+        self._n_init = int(round(self.init_samples * self.pop_size))
         if not self._paths:
             self._n_local = 0
         self._dims = (n_var, problem.n_obj, problem.n_ieq_constr, problem.n_eq_constr)
@@ -269,10 +292,14 @@ class HMOBBPSO2(Algorithm):
         self._feasible, self._infeasible = empty, empty.take(slice(0, 0))
 
     def _initialize_infill(self) -> None:
-        pop = self.sampling.do(self.problem, self.pop_size, algorithm=self,
+        n_init = max(self.pop_size, self._n_init)
+        pop = self.sampling.do(self.problem, n_init, algorithm=self,
                                random_state=self.random_state)
         X = np.clip(np.asarray(pop.get("X"), dtype=float), self.xl, self.xu)
         swarm = self._evaluate(X, "swarm")
+        if len(swarm) > self.pop_size:  # the best N of the samples start the swarm
+            self._update_archives(swarm)
+            swarm = swarm.take(self._best_rows(swarm, self.pop_size))
         if len(swarm) < self.pop_size:  # a budget smaller than the swarm
             if len(swarm) == 0:
                 raise HMOBBPSOError("the evaluation budget is too small for one evaluation")
@@ -285,6 +312,18 @@ class HMOBBPSO2(Algorithm):
         self._select_leaders()
         return None
 
+    def _best_rows(self, s: _Set, n: int) -> np.ndarray:
+        """The n best rows: feasible by non-dominated rank, then infeasible by cv; random ties."""
+        from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
+
+        rank = np.full(len(s), np.inf)
+        feas = np.flatnonzero(s.cv <= 0)
+        if len(feas):
+            rank[feas] = NonDominatedSorting().do(s.F[feas], return_rank=True)[1]
+        key = np.where(s.cv <= 0, rank, 1e12 + s.cv)
+        tie = self.random_state.random(len(s))
+        return np.lexsort((tie, key))[:n]
+
     def _initialize_advance(self, infills: Population | None = None, **kwargs: Any) -> None:
         pass
 
@@ -293,9 +332,9 @@ class HMOBBPSO2(Algorithm):
 
     def _advance(self, infills: Population | None = None, **kwargs: Any) -> None:
         X = self._update_positions()
-        n_local = self._n_local if len(self._feasible) else 0
-        if n_local:  # candidates from the archive as it stands, evaluated with the swarm
-            L, _ = path_moves(self._feasible.X, n_local, self.xl, self.xu, self.random_state)
+        origin = None
+        if self._n_local:  # candidates from the paths as they stand, evaluated with the swarm
+            L, origin = self._propose_moves()
             X = np.vstack([X, L])
         new = self._evaluate(X, "swarm")
         k = min(len(new), self.pop_size)
@@ -312,7 +351,48 @@ class HMOBBPSO2(Algorithm):
         if self.repair != "none":
             self._repair(moved)
         self._update_personal_best(moved)
+        if origin is not None and len(new) > k:
+            self._improve_personal_best(origin, new.take(slice(k, None)))
         self._select_leaders()
+
+    def _propose_moves(self) -> tuple[np.ndarray, np.ndarray]:
+        """Path-move candidates and their origins (-1: from the archive, else a particle)."""
+        rng, n = self.random_state, self._n_local
+        if self.local_source == "archive":
+            n_arch = n if len(self._feasible) else 0
+        elif self.local_source == "pbest":
+            n_arch = 0
+        else:
+            n_arch = n // 2 if len(self._feasible) else 0
+        parts, origin = [], []
+        if n_arch:
+            L, _ = path_moves(self._feasible.X, n_arch, self.xl, self.xu, rng, self.splice)
+            parts.append(L)
+            origin.append(np.full(len(L), -1))
+        if n - n_arch:
+            L, o = path_moves(self._pbest.X, n - n_arch, self.xl, self.xu, rng, self.splice)
+            parts.append(L)
+            origin.append(o)
+        return np.vstack(parts), np.concatenate(origin)
+
+    def _improve_personal_best(self, origin: np.ndarray, cand: _Set) -> None:
+        """A move of a personal best replaces it when it dominates it (IV.B's rule)."""
+        origin = origin[: len(cand)]
+        rows = np.flatnonzero(origin >= 0)
+        if len(rows) == 0:
+            return
+        _, first = np.unique(origin[rows], return_index=True)
+        rows = rows[first]
+        who = origin[rows]
+        rel = constrained_relation(cand.F[rows], cand.cv[rows], self._pbest.F[who],
+                                   self._pbest.cv[who])
+        better = rel > 0
+        if better.any():
+            mask = np.zeros(self.pop_size, dtype=bool)
+            mask[who[better]] = True
+            order = np.argsort(who[better])
+            self._pbest.put(mask, cand.take(rows[better][order]))
+            self._age[who[better]] = 0
 
     def advance(self, infills: Population | None = None, **kwargs: Any) -> Any:
         """pymoo's ``Algorithm.advance``, except that it returns None while the run goes on.
@@ -405,7 +485,9 @@ class HMOBBPSO2(Algorithm):
         if self.stagnation is not None:
             stale = self._age >= self.stagnation
             if stale.any():
-                X[stale] = rng.uniform(self.xl, self.xu, size=(int(stale.sum()), len(self.xl)))
+                k = int(stale.sum())
+                X[stale] = random_paths(self.problem, k, rng) if self._paths else \
+                    rng.uniform(self.xl, self.xu, size=(k, len(self.xl)))
                 self._age[stale] = 0
                 self._restart = stale
             else:

@@ -23,8 +23,10 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from pymoo.core.sampling import Sampling
 
-__all__ = ["supports_path_moves", "path_moves", "shortcut", "pull"]
+__all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_paths",
+           "PathSampling"]
 
 
 def supports_path_moves(problem: object) -> bool:
@@ -72,13 +74,15 @@ def path_moves(
     xl: np.ndarray,
     xu: np.ndarray,
     random_state: np.random.Generator,
+    splice: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``n`` candidates from the feasible members ``X`` (n_a, m): (candidates (n, m), origin (n,)).
+    """``n`` candidates from the paths ``X`` (n_a, m): (candidates (n, m), origin (n,)).
 
-    Each candidate starts from a member drawn uniformly and is, with equal chance, a
-    shortcut between two random waypoints at least two apart, or a pull of a random window
-    with a random share in (0, 1]. Results are clipped to the bounds. ``origin`` is the row
-    of ``X`` each candidate came from.
+    Each candidate starts from a row drawn uniformly. With probability ``splice`` it is a
+    splice: the row's waypoints up to a random line, another random row's after it (two
+    routes joined by one new segment). Otherwise, with equal chance, a shortcut between two
+    random waypoints at least two apart, or a pull of a random window with a random share
+    in (0, 1]. Results are clipped to the bounds. ``origin`` is the row each came from.
     """
     X = np.atleast_2d(np.asarray(X, dtype=float))
     n_a, m = X.shape
@@ -95,6 +99,13 @@ def path_moves(
     t = 1.0 - random_state.random(n)
     out = _moves(X, origin, kind, i, j, np.minimum(a, b), np.maximum(a, b), t,
                  np.asarray(xl, dtype=float), np.asarray(xu, dtype=float))
+    if splice > 0.0 and n_a > 1:
+        sp = random_state.random(n) < splice
+        partner = random_state.integers(n_a, size=n)
+        cut = random_state.integers(1, m, size=n) if m > 1 else np.ones(n, dtype=int)
+        after = np.arange(m)[None, :] >= cut[:, None]
+        joined = np.where(after, X[partner], X[origin])
+        out[sp] = joined[sp]
     return out, origin
 
 
@@ -118,3 +129,40 @@ def _moves(X, origin, kind, i, j, lo, hi, t, xl, xu):  # pragma: no cover - comp
                 v = y[line] + t[r] * (0.5 * (y[line - 1] + y[line + 1]) - y[line])
             out[r, d] = min(max(v, xl[d]), xu[d])
     return out
+
+
+def random_paths(problem, n: int, random_state: np.random.Generator,
+                 n_modes: int = 4, smallest: float = 0.02) -> np.ndarray:
+    """``n`` smooth random paths of a ``PathPlanning``: (n, m) decision vectors.
+
+    y'(x') = s * sum_k a_k sin(k pi x' / |ST|), k = 1..``n_modes``, a_k ~ N(0, 1) / k, so
+    the path starts and ends on ST and bends smoothly; the amplitude s is log-uniform
+    between ``smallest`` and 1 times half the widest line's extent. The map is not read:
+    these are random curves, not planned paths. Clipped to the bounds.
+    """
+    xl, xu = np.asarray(problem.xl, dtype=float), np.asarray(problem.xu, dtype=float)
+    x = np.asarray(problem.line_x, dtype=float) / problem.st_length
+    half = 0.5 * float(np.max(xu - xl))
+    scale = half * np.exp(random_state.uniform(np.log(smallest), 0.0, size=(n, 1)))
+    k = np.arange(1, n_modes + 1)
+    a = random_state.normal(size=(n, n_modes)) / k
+    Y = a @ np.sin(np.pi * k[:, None] * x[None, :])
+    return np.clip(scale * Y, xl, xu)
+
+
+class PathSampling(Sampling):
+    """Initial population of smooth random paths (:func:`random_paths`) on a ``PathPlanning``;
+    uniform in the box (pymoo's ``FloatRandomSampling``) on any other problem.
+
+    Unlike :class:`~pymoo_hmobbpso.planners.PlannerSampling` it knows nothing of the map:
+    it only prefers paths that bend smoothly between S and T to uniformly drawn waypoints,
+    of which on the built-in maps fewer than 1 in 500 is collision-free (1-7 % of the
+    smooth ones are).
+    """
+
+    def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
+        if supports_path_moves(problem):
+            return random_paths(problem, n_samples, random_state)
+        from pymoo.operators.sampling.rnd import FloatRandomSampling
+
+        return FloatRandomSampling()._do(problem, n_samples, random_state=random_state)
