@@ -29,7 +29,8 @@ from benchmarks.reference import MAPS, Reference, encoded_optimum, feasible_fron
 
 #: row name -> (label, HMOBBPSO2 keyword arguments, or None for the paper's class)
 PAPER = dict(archive_size=10, leader="crowding", mutation_rate=0.0, local_moves=0,
-             repair="paper")
+             repair="paper", sampling="random", init_samples=1.0)
+CORE = dict(sampling="random", init_samples=1.0)
 ROWS: dict[str, tuple[str, dict | None]] = {
     "paper": ("HMOBBPSO (paper, rand/1)", None),
     "norepair": ("HMOBBPSO, no DE repair", {"variant": None}),
@@ -39,10 +40,12 @@ ROWS: dict[str, tuple[str, dict | None]] = {
                                       "mutation_rate": None}),
     "moves": ("+ path moves (0.2 N)", {**PAPER, "archive_size": 100, "leader": "uniform",
                                        "mutation_rate": None, "local_moves": 0.2}),
-    "nrep": ("- DE repair (= HMOBBPSO2)", {}),
-    "greedy": ("greedy repair instead", {"repair": "greedy"}),
+    "nrep0": ("- DE repair", dict(CORE)),
+    "paths": ("+ smooth random paths (N)", {"init_samples": 1.0}),
+    "nrep": ("+ 10 N initial samples (= HMOBBPSO2)", {}),
+    "greedy": ("+ greedy DE repair", {"repair": "greedy"}),
     "restart": ("+ restarts (30 gens)", {"stagnation": 30}),
-    "mixed": ("path moves from archive and personal bests", {"local_source": "mixed"}),
+    "mixed": ("path moves also from personal bests", {"local_source": "mixed"}),
     "pbestsrc": ("path moves from personal bests", {"local_source": "pbest"}),
     "splice": ("+ splices (0.3)", {"splice": 0.3}),
     "mixsplice": ("mixed sources + splices", {"local_source": "mixed", "splice": 0.3}),
@@ -57,12 +60,18 @@ ROWS: dict[str, tuple[str, dict | None]] = {
                                                          "local_source": "mixed"}),
     "init10greedy": ("initial 10 N, greedy repair", {"init_samples": 10.0, "repair": "greedy"}),
     "init10r20": ("initial 10 N, restarts 20", {"init_samples": 10.0, "stagnation": 20}),
+    "init10a200": ("archive 200 instead of 100", {"init_samples": 10.0, "archive_size": 200}),
+    "init10mixa200": ("initial 10 N, mixed, archive 200", {"init_samples": 10.0,
+                                                          "archive_size": 200,
+                                                          "local_source": "mixed"}),
     "a50": ("HMOBBPSO2, archive 50", {"archive_size": 50}),
     "moves10": ("HMOBBPSO2, 0.1 N path moves", {"local_moves": 0.1}),
     "moves40": ("HMOBBPSO2, 0.4 N path moves", {"local_moves": 0.4}),
 }
-DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep", "greedy",
-                "restart")
+DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep0", "paths",
+                "nrep")
+#: alternatives tried on top of HMOBBPSO2 and dropped
+DROPPED_ROWS = ("nrep", "greedy", "restart20", "mixed", "splice", "init10a200")
 
 
 def make(row: str):
@@ -140,18 +149,29 @@ def main():
     ap.add_argument("--maps", nargs="+", default=list(MAPS))
     ap.add_argument("--rows", nargs="+", default=list(DEFAULT_ROWS), choices=list(ROWS))
     ap.add_argument("--seeds", type=int, default=30)
+    ap.add_argument("--seed-start", type=int, default=1)
     ap.add_argument("--n-eval", type=int, default=10000)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--json", type=Path)
+    ap.add_argument("--log", type=Path, help="append every run here as it ends (JSON lines)")
+    ap.add_argument("--from-log", action="store_true", help="summarise --log, run nothing")
     args = ap.parse_args()
-    tasks = [(m, row, s, args.n_eval) for s in range(1, args.seeds + 1)
+    seeds = range(args.seed_start, args.seed_start + args.seeds)
+    tasks = [(m, row, s, args.n_eval) for s in seeds
              for m in args.maps for row in args.rows]
     t0 = time.perf_counter()
-    if args.jobs > 1:
-        with ProcessPoolExecutor(args.jobs) as ex:
-            runs = list(ex.map(run_one, tasks, chunksize=4))
+    if args.from_log:
+        runs = [json.loads(line) for line in args.log.read_text().splitlines() if line]
+        runs = [r for r in runs if r["map"] in args.maps and r["row"] in args.rows
+                and args.seed_start <= r["seed"] < args.seed_start + args.seeds]
     else:
-        runs = [run_one(t) for t in tasks]
+        runs = []
+        with ProcessPoolExecutor(max(args.jobs, 1)) as ex:
+            for r in ex.map(run_one, tasks, chunksize=2):
+                runs.append(r)
+                if args.log:
+                    with args.log.open("a") as f:
+                        f.write(json.dumps(r) + "\n")
     table = summarise(runs, args.maps, args.rows)
     print_table(table)
     print(f"\n{len(runs)} runs in {time.perf_counter() - t0:.0f} s; reference: "

@@ -30,6 +30,7 @@ are added to ``evaluator.n_eval``; constraint degrees follow pymoo's default rul
 
 from __future__ import annotations
 
+import sys
 import warnings
 from typing import Any
 
@@ -144,8 +145,10 @@ class HMOBBPSO2(Algorithm):
     mutation_eta
         Distribution index of the polynomial mutation (default 20).
     init_samples
-        Solutions sampled for the initial swarm, as a multiple of ``pop_size`` (default 1);
-        with more, all are evaluated and offered to the archives and the best N (feasible
+        Solutions sampled for the initial swarm, as a multiple of ``pop_size`` (default 10):
+        N from ``sampling`` (so planner seeding gives the same seeds as to any other
+        algorithm of swarm size N), the rest from ``PathSampling`` (or ``sampling`` itself
+        when it is not the planner's). All are evaluated and offered to the archives and the best N (feasible
         by non-dominated rank, then the least infeasible) start the swarm.
     local_moves
         Path-aware local moves per generation on a ``PathPlanning`` (shortcuts and string
@@ -177,7 +180,7 @@ class HMOBBPSO2(Algorithm):
         p_gauss: float = 0.5,
         mutation_rate: float | None = None,
         mutation_eta: float = 20.0,
-        init_samples: float = 1.0,
+        init_samples: float = 10.0,
         local_moves: int | float = 0.2,
         local_source: str = "archive",
         splice: float = 0.0,
@@ -293,9 +296,17 @@ class HMOBBPSO2(Algorithm):
 
     def _initialize_infill(self) -> None:
         n_init = max(self.pop_size, self._n_init)
-        pop = self.sampling.do(self.problem, n_init, algorithm=self,
+        pop = self.sampling.do(self.problem, self.pop_size, algorithm=self,
                                random_state=self.random_state)
-        X = np.clip(np.asarray(pop.get("X"), dtype=float), self.xl, self.xu)
+        X = np.asarray(pop.get("X"), dtype=float)
+        if n_init > self.pop_size:  # the extra samples: planner seeds only in the swarm's N
+            planners = sys.modules.get("pymoo_hmobbpso.planners")
+            extra = PathSampling() if planners is not None and isinstance(
+                self.sampling, planners.PlannerSampling) else self.sampling
+            more = extra.do(self.problem, n_init - self.pop_size, algorithm=self,
+                            random_state=self.random_state)
+            X = np.vstack([X, np.asarray(more.get("X"), dtype=float)])
+        X = np.clip(X, self.xl, self.xu)
         swarm = self._evaluate(X, "swarm")
         if len(swarm) > self.pop_size:  # the best N of the samples start the swarm
             self._update_archives(swarm)

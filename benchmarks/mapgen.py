@@ -1,0 +1,107 @@
+"""A family of maps HMOBBPSO2 was not designed on: random clutter, slaloms, U-traps, doors.
+
+Fixed seeds, so the family is the same on every machine: ``family()`` returns the
+scenarios (3 of each kind by default); a map on which the encoding has no collision-free
+path is re-drawn with the next seed. These maps were generated after the design was
+frozen and are used only for the held-out comparison in ``benchmarks/compare.py``.
+
+    python benchmarks/mapgen.py out/    # writes the maps as scenario JSON files
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from pymoo_hmobbpso.errors import HMOBBPSOError
+from pymoo_hmobbpso.scenario import Scenario
+
+KINDS = ("clutter", "slalom", "utrap", "door")
+
+
+def _box(cx, cy, w, h, angle=0.0):
+    c, s = np.cos(angle), np.sin(angle)
+    pts = np.array([[-w, -h], [w, -h], [w, h], [-w, h]]) / 2.0
+    return (pts @ np.array([[c, s], [-s, c]]) + [cx, cy]).round(3).tolist()
+
+
+def _clutter(rng):
+    obs = []
+    for _ in range(rng.integers(9, 15)):
+        cx, cy = rng.uniform(22, 78), rng.uniform(10, 90)
+        obs.append(_box(cx, cy, rng.uniform(4, 12), rng.uniform(4, 12), rng.uniform(0, np.pi)))
+    return obs
+
+
+def _slalom(rng):
+    obs, n = [], int(rng.integers(3, 5))
+    xs = np.linspace(28, 72, n)
+    for k, x in enumerate(xs):
+        gap = rng.uniform(8, 16)
+        if k % 2 == 0:  # from the bottom, gap at the top
+            obs.append(_box(x, (100 - gap) / 2 - 5, 4, 100 - gap - 10))
+        else:
+            obs.append(_box(x, 100 - (100 - gap) / 2 + 5, 4, 100 - gap - 10))
+    return obs
+
+
+def _utrap(rng):
+    cx, cy = rng.uniform(45, 60), rng.uniform(42, 58)
+    w, h, t = rng.uniform(14, 22), rng.uniform(24, 40), 3.0
+    # a U open toward the start (left): back wall on the right, two arms to the left
+    u = [[cx - w, cy + h / 2], [cx + t, cy + h / 2], [cx + t, cy - h / 2], [cx - w, cy - h / 2],
+         [cx - w, cy - h / 2 + t], [cx, cy - h / 2 + t], [cx, cy + h / 2 - t],
+         [cx - w, cy + h / 2 - t]]
+    obs = [np.round(u, 3).tolist()]
+    for _ in range(rng.integers(2, 5)):
+        x, y = rng.uniform(25, 80), rng.choice([rng.uniform(8, 25), rng.uniform(75, 92)])
+        obs.append(_box(x, y, rng.uniform(4, 9), rng.uniform(4, 9), rng.uniform(0, np.pi)))
+    return obs
+
+
+def _door(rng):
+    obs = []
+    for x in sorted(rng.uniform(30, 70, size=int(rng.integers(1, 3)))):
+        door, width = rng.uniform(15, 85), rng.uniform(3, 6)
+        lo, hi = door - width / 2, door + width / 2
+        obs.append(_box(x, lo / 2, 3, lo))
+        obs.append(_box(x, (hi + 100) / 2, 3, 100 - hi))
+    return obs
+
+
+_MAKERS = {"clutter": _clutter, "slalom": _slalom, "utrap": _utrap, "door": _door}
+
+
+def make(kind: str, seed: int) -> Scenario:
+    """One map of ``kind`` from ``seed`` (re-drawn with seed + 1000 k until it has a path)."""
+    from pymoo_hmobbpso.planners import shortest_encoded_path
+    from pymoo_hmobbpso.problem import PathPlanning
+
+    for attempt in range(50):
+        rng = np.random.default_rng([KINDS.index(kind), seed, attempt])
+        start = [10.0, float(rng.uniform(35, 65))]
+        target = [90.0, float(rng.uniform(35, 65))]
+        try:
+            sc = Scenario(start, target, _MAKERS[kind](rng), name=f"{kind}-{seed}",
+                          description=f"benchmarks/mapgen.py {kind} seed {seed}")
+            shortest_encoded_path(PathPlanning(sc))
+        except HMOBBPSOError:
+            continue
+        return sc
+    raise RuntimeError(f"no valid {kind} map from seed {seed}")
+
+
+def family(per_kind: int = 3) -> list[Scenario]:
+    """The held-out family: ``per_kind`` maps of each kind, seeds 1..per_kind."""
+    return [make(kind, seed) for kind in KINDS for seed in range(1, per_kind + 1)]
+
+
+if __name__ == "__main__":
+    out = Path(sys.argv[1] if len(sys.argv) > 1 else "mapgen-out")
+    out.mkdir(parents=True, exist_ok=True)
+    for sc in family():
+        (out / f"{sc.name}.json").write_text(json.dumps(sc.to_dict(), indent=1))
+        print(sc.name)
