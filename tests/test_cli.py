@@ -24,7 +24,7 @@ import pytest  # noqa: E402
 import shapely  # noqa: E402
 from shapely.geometry import shape  # noqa: E402
 
-from pymoo_hmobbpso.app import cli  # noqa: E402
+from pymoo_hmobbpso.app import arguments, cli, progress  # noqa: E402
 from pymoo_hmobbpso.problem import PathPlanning  # noqa: E402
 from pymoo_hmobbpso.scenario import Scenario  # noqa: E402
 
@@ -300,7 +300,7 @@ def test_run_is_reproducible(capsys, tmp_path, box_file):
 def test_no_collision_free_path(capsys, tmp_path):
     code, out, err = run_cli(capsys, "run", "-s", "walled-off", "--n-gen", "3", "-q",
                              "--pop-size", "10", "-o", str(tmp_path / "w"))
-    assert code == cli.EXIT_NO_PATH
+    assert code == arguments.EXIT_NO_PATH
     assert len(err.strip().splitlines()) == 1
     assert "no collision-free path" in err
 
@@ -318,7 +318,7 @@ def test_progress_lines_when_not_a_terminal():
     import io
 
     stream = io.StringIO()
-    bar = cli.Progress(200, label="HMOBBPSO on box", stream=stream)
+    bar = progress.Progress(200, label="HMOBBPSO on box", stream=stream)
     bar.begin()
     for gen in range(1, 201):
         bar(_Algo(gen))
@@ -338,7 +338,7 @@ def test_progress_bar_fits_a_narrow_terminal(monkeypatch):
 
     monkeypatch.setenv("COLUMNS", "72")
     stream = Terminal()
-    bar = cli.Progress(1000, label="HMOBBPSO (current-to-best/1) on narrow-passage",
+    bar = progress.Progress(1000, label="HMOBBPSO (current-to-best/1) on narrow-passage",
                        stream=stream)
     for gen in (0, 500, 1000):
         bar(_Algo(gen))

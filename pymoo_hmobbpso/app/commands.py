@@ -1,0 +1,215 @@
+"""The subcommands demo, run, scenarios, show and gui: each reads its arguments, calls the
+library and prints or writes what it got."""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pymoo_hmobbpso.app.arguments import EXIT_NO_PATH, EXIT_USAGE, CLIError
+from pymoo_hmobbpso.app.output import (
+    _clearance,
+    _plural,
+    _save,
+    _write_outputs,
+    front_table,
+    reference_table,
+)
+from pymoo_hmobbpso.app.progress import Progress
+from pymoo_hmobbpso.checks import writable_folder
+from pymoo_hmobbpso.optimise import optimise
+from pymoo_hmobbpso.registry import (
+    check_algorithm,
+    display_name,
+    make_algorithm,
+    uses_variant,
+)
+from pymoo_hmobbpso.scenario import Scenario
+
+__all__ = ["cmd_demo", "cmd_run", "cmd_scenarios", "cmd_show", "cmd_gui"]
+
+
+def _prepare_out(out: str) -> Path:
+    return writable_folder(out, "output folder", CLIError)
+
+
+def _load_scenario(spec: str, robot_radius: float | None = None) -> Scenario:
+    scenario = Scenario.load(spec)
+    if robot_radius is not None and robot_radius != scenario.robot_radius:
+        scenario = scenario.with_radius(robot_radius)
+    return scenario
+
+
+def _problem(scenario: Scenario, n_lines: int, alpha: float) -> Any:
+    from pymoo_hmobbpso.problem import PathPlanning
+
+    return PathPlanning(scenario, n_lines=n_lines, alpha=alpha)
+
+
+def _run_and_report(scenario: Scenario, algorithm: str, variant: str | None, F: float,
+                    n_gen: int, pop_size: int, seed: int, n_lines: int, alpha: float,
+                    out: str, quiet: bool = False, reference: bool = False) -> int:
+
+    algorithm = check_algorithm(algorithm)
+    if variant is not None and not uses_variant(algorithm):
+        raise CLIError(f"--variant applies to the swarms only; {algorithm} takes no DE variant",
+                       EXIT_USAGE)
+    outdir = _prepare_out(out)
+    problem = _problem(scenario, n_lines, alpha)
+    algo = make_algorithm(algorithm, variant=variant, F=F, pop_size=pop_size)
+    variant = getattr(algo, "variant", None) if uses_variant(algorithm) else None
+    scale = float(algo.F) if uses_variant(algorithm) else None
+    title = f"{display_name(algorithm, variant)} on {scenario.name or 'scenario'}"
+    progress = None if quiet else Progress(n_gen, label=title)
+    if progress is not None:
+        progress.begin()
+    try:
+        front = optimise(problem, algo, termination=("n_gen", n_gen), seed=seed,
+                         callback=progress)
+    except KeyboardInterrupt:
+        if progress is not None:
+            progress.close()
+        raise
+    X, objectives = front.X, front.F
+    if not len(front):
+        raise CLIError(
+            f"no collision-free path found in {_plural(n_gen, 'generation')} on "
+            f"{scenario.name or 'the scenario'}; try more generations (--n-gen) or a larger "
+            f"swarm (--pop-size)", EXIT_NO_PATH)
+    settings = {"algorithm": algorithm, "variant": variant, "F": scale, "n_gen": n_gen,
+                "pop_size": pop_size, "seed": seed, "robot_radius": scenario.robot_radius}
+    print(f"{title}, {_plural(n_gen, 'generation')}, seed {seed}: "
+          f"{_plural(len(X), 'collision-free path')} (sorted by length)")
+    print(front_table(objectives, alpha, _clearance(problem, X)))
+    references = None
+    if reference:
+        from pymoo_hmobbpso.plotting import reference_paths
+
+        references = reference_paths(problem)
+        print("exact reference paths (pymoo_hmobbpso.planners):")
+        print(reference_table(references, alpha))
+    written = _write_outputs(problem, X, objectives, outdir, title, settings, references)
+    print("wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """HMOBBPSO on paper-exp1: progress, the front table, paths.png and front.png."""
+    scenario = _load_scenario(args.scenario)
+    return _run_and_report(scenario, "hmobbpso", None, 0.5, args.n_gen, 50, args.seed, 8, 1.0,
+                           args.out, quiet=args.quiet)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """One optimisation with every setting on the command line."""
+    scenario = _load_scenario(args.scenario, args.robot_radius)
+    return _run_and_report(scenario, args.algorithm, args.variant, args.F, args.n_gen,
+                           args.pop_size, args.seed, args.n_lines, args.alpha, args.out,
+                           quiet=args.quiet, reference=args.reference)
+
+
+def cmd_scenarios(args: argparse.Namespace) -> int:
+    """List the built-in maps."""
+    names = Scenario.builtin_names()
+    if not names:
+        print("no built-in scenarios installed")
+        return 0
+    rows = []
+    for name in names:
+        sc = Scenario.builtin(name)
+        rows.append((name, str(sc.n_obstacles), _fmt_point(sc.start), _fmt_point(sc.target),
+                     f"{sc.robot_radius:g}", sc.description or ""))
+    header = ("name", "obstacles", "start", "target", "radius", "description")
+    widths = [max(len(r[k]) for r in [header, *rows]) for k in range(5)]
+    room = max(shutil.get_terminal_size((120, 24)).columns - sum(widths) - 10, 20)
+    for r in [header, *rows]:
+        cells = [c.ljust(w) if k in (0, 2, 3) else c.rjust(w)
+                 for k, (c, w) in enumerate(zip(r[:5], widths, strict=True))]
+        text = r[5] if args.long or len(r[5]) <= room else r[5][:room - 1].rstrip() + "…"
+        print("  ".join(cells) + "  " + text)
+    return 0
+
+
+def _fmt_point(p: np.ndarray) -> str:
+    return f"({p[0]:g}, {p[1]:g})"
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    """Draw one map (to a file with -o, else in a window)."""
+    scenario = _load_scenario(args.scenario, args.robot_radius)
+    problem = _problem(scenario, args.n_lines, 1.0) if args.lines or args.reference else None
+
+    def draw(ax: Any) -> None:
+        from pymoo_hmobbpso.plotting import plot_reference_paths, plot_scenario
+
+        plot_scenario(scenario, ax=ax, lines=args.lines, problem=problem)
+        if args.reference:
+            plot_reference_paths(problem, ax=ax)
+
+    if args.output is None:
+        if not _interactive_backend():
+            raise CLIError("no display available to show the map; write it to a file with "
+                           "-o map.png")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(7, 7))
+        draw(ax)
+        plt.show()
+        return 0
+    from matplotlib.figure import Figure
+
+    out = Path(args.output)
+    if out.parent != Path("") and not out.parent.is_dir():
+        raise CLIError(f"cannot write {args.output!r}: folder {str(out.parent)!r} does not exist")
+    fig = Figure(figsize=(7, 7))
+    draw(fig.add_subplot())
+    print(f"wrote {_save(fig, out)}")
+    return 0
+
+
+def _interactive_backend() -> bool:
+    import matplotlib
+
+    backend = matplotlib.get_backend().lower()
+    non_interactive = {"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"}
+    try:
+        from matplotlib.backends import BackendFilter, backend_registry
+
+        non_interactive |= set(backend_registry.list_builtin(BackendFilter.NON_INTERACTIVE))
+    except ImportError:  # matplotlib < 3.9
+        pass
+    return backend not in non_interactive and "inline" not in backend
+
+
+def cmd_gui(args: argparse.Namespace) -> int:
+    """The interactive planner window (or, with --snapshot, an image of it)."""
+    from pymoo_hmobbpso.app.gui import PlannerWindow
+    from pymoo_hmobbpso.registry import uses_variant
+
+    scenario = _load_scenario(args.scenario) if args.scenario else None
+    if args.variant is not None and not uses_variant(args.algorithm):
+        raise CLIError(f"--variant applies to the swarms only; {args.algorithm} takes no DE "
+                       f"variant", EXIT_USAGE)
+    options = {"algorithm": args.algorithm, "variant": args.variant or "rand/1",
+               "n_gen": args.n_gen, "pop_size": args.pop_size, "seed": args.seed,
+               "reference": args.reference}
+    if args.snapshot is not None:
+        from matplotlib.figure import Figure
+
+        window = PlannerWindow(scenario, fig=Figure(figsize=PlannerWindow.FIGSIZE), **options)
+        if args.run:
+            window.run()
+        print(f"wrote {_save(window.fig, Path(args.snapshot), dpi=100)}")
+        return 0
+    if not _interactive_backend():
+        raise CLIError("no display available for the planner window; use --snapshot FILE.png "
+                       "to render it to an image")
+    window = PlannerWindow(scenario, **options)
+    if args.run:
+        window.run()
+    window.show()
+    return 0

@@ -1,0 +1,189 @@
+"""What a run writes: the front as a table, JSON, GeoJSON and figures."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pymoo_hmobbpso.app.arguments import CLIError
+
+__all__ = ["front_table", "reference_table", "front_json", "front_geojson"]
+
+
+def _clearance(problem: Any, X: np.ndarray) -> np.ndarray:
+    """Each path's clearance d, measured: inverting the safety degree exp(-alpha d) gives
+    inf once it underflows to 0 (a large alpha or clearance), which JSON cannot hold."""
+    return problem.collisions_and_clearance(np.atleast_2d(X))[1]
+
+
+def front_table(F: np.ndarray, alpha: float = 1.0, clearance: np.ndarray | None = None) -> str:
+    """The front as a text table: one row per path, length, smoothness (°), safety, clearance.
+
+    ``clearance`` is each path's measured d; when None it is -ln(safety) / alpha.
+    """
+    F = np.atleast_2d(F)
+    if clearance is None:
+        with np.errstate(divide="ignore"):
+            clearance = -np.log(F[:, 2]) / alpha
+    d = np.asarray(clearance, dtype=float)
+    rows = [f"{'path':>4}  {'length':>9}  {'smoothness (°)':>14}  {'safety':>10}  "
+            f"{'clearance':>9}"]
+    for k, (f, dk) in enumerate(zip(F, d, strict=True)):
+        rows.append(f"{k:>4}  {f[0]:>9.3f}  {f[1]:>14.2f}  {f[2]:>10.3e}  {dk:>9.3f}")
+    return "\n".join(rows)
+
+
+def reference_table(references: dict[str, Any], alpha: float = 1.0) -> str:
+    """The exact reference paths as text rows, aligned with :func:`front_table`."""
+    from pymoo_hmobbpso.plotting import REFERENCE_STYLES
+
+    rows = []
+    for name, planned in references.items():
+        label = REFERENCE_STYLES[name][0]
+        if planned.F is not None:
+            f = planned.F
+            rows.append(f"{'':>4}  {f[0]:>9.3f}  {f[1]:>14.2f}  {f[2]:>10.3e}  "
+                        f"{planned.clearance:>9.3f}  {label}")
+        else:
+            rows.append(f"{'':>4}  {planned.length:>9.3f}  {'-':>14}  "
+                        f"{planned.safety(alpha):>10.3e}  {planned.clearance:>9.3f}  {label} "
+                        "(not in the encoding)")
+    return "\n".join(rows)
+
+
+def _reference_json(references: dict[str, Any], alpha: float) -> dict[str, Any]:
+    from pymoo_hmobbpso.problem import OBJECTIVES
+
+    out = {}
+    for name, planned in references.items():
+        entry: dict[str, Any] = {"waypoints": np.asarray(planned.waypoints).tolist(),
+                                 "length": float(planned.length),
+                                 "clearance": float(planned.clearance)}
+        if planned.x is not None:
+            entry["x"] = [float(v) for v in planned.x]
+        if planned.F is not None:
+            entry["objectives"] = {o: float(planned.F[j]) for j, o in enumerate(OBJECTIVES)}
+        else:
+            entry["objectives"] = {"length": float(planned.length),
+                                   "safety": planned.safety(alpha)}
+        out[name] = entry
+    return out
+
+
+def front_json(problem: Any, X: np.ndarray, F: np.ndarray,
+               settings: dict[str, Any] | None = None,
+               references: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The front as a JSON-ready dict: scenario, settings and, per path, its waypoints and
+    objectives (format ``pymoo-hmobbpso-front``, documented in ``docs/cli.md``)."""
+    from pymoo_hmobbpso.problem import OBJECTIVES
+
+    W = problem.waypoints(np.atleast_2d(X))
+    d = _clearance(problem, X)
+    doc = {
+        "format": "pymoo-hmobbpso-front",
+        "version": 1,
+        "scenario": problem.scenario.to_dict(),
+        "settings": {"n_lines": problem.n_lines, "alpha": problem.alpha, **(settings or {})},
+        "objectives": list(OBJECTIVES),
+        "paths": [
+            {
+                "index": k,
+                "x": [float(v) for v in X[k]],
+                "waypoints": W[k].tolist(),
+                "objectives": {o: float(F[k, j]) for j, o in enumerate(OBJECTIVES)},
+                "clearance": float(d[k]),
+            }
+            for k in range(len(X))
+        ],
+    }
+    if references:
+        doc["reference"] = _reference_json(references, problem.alpha)
+    return doc
+
+
+def front_geojson(problem: Any, X: np.ndarray, F: np.ndarray,
+                  properties: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The front as a GeoJSON FeatureCollection: one LineString per path (the workspace's
+    x, y as coordinates) with its objectives as properties."""
+    from pymoo_hmobbpso.problem import OBJECTIVES
+
+    W = problem.waypoints(np.atleast_2d(X))
+    d = _clearance(problem, X)
+    features = []
+    for k in range(len(X)):
+        props = {"index": k, **{o: float(F[k, j]) for j, o in enumerate(OBJECTIVES)},
+                 "clearance": float(d[k]), **(properties or {})}
+        features.append({
+            "type": "Feature",
+            "id": k,
+            "geometry": {"type": "LineString", "coordinates": W[k].tolist()},
+            "properties": props,
+        })
+    return {"type": "FeatureCollection", "features": features}
+
+
+def _plural(n: int, noun: str) -> str:
+    return f"{n} {noun}" + ("" if n == 1 else "s")
+
+
+_NUMBER_LIST = re.compile(r"\[\s*(-?[\d.eE+-]+(?:,\s*-?[\d.eE+-]+)*)\s*\]")
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    """Indented JSON with each list of numbers (a point, a decision vector) on one line."""
+    text = json.dumps(data, indent=1, allow_nan=False)
+    text = _NUMBER_LIST.sub(lambda m: "[" + ", ".join(m.group(1).split()).replace(",,", ",")
+                            + "]", text)
+    path.write_text(text + "\n", encoding="utf-8")
+
+
+def _save(fig: Any, path: Path, dpi: int = 130) -> Path:
+    """Save ``fig``; returns the file written (matplotlib adds '.png' to a name without an
+    extension, so the caller reports the name that really exists)."""
+    import matplotlib
+
+    if not os.path.splitext(str(path))[1][1:]:
+        path = Path(str(path).rstrip(".") + "." + matplotlib.rcParams["savefig.format"])
+    try:
+        fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    except ValueError as exc:  # unknown extension
+        raise CLIError(f"cannot write {str(path)!r}: {exc}") from None
+    return path
+
+
+
+def _write_outputs(problem: Any, X: np.ndarray, F: np.ndarray, out: Path, title: str,
+                   settings: dict[str, Any], references: dict[str, Any] | None = None,
+                   ) -> list[Path]:
+    from matplotlib.figure import Figure
+
+    from pymoo_hmobbpso.plotting import plot_front, plot_paths, plot_reference_paths
+
+    written = []
+    fig = Figure(figsize=(7.5, 6.5))
+    ax = fig.add_subplot()
+    plot_paths(problem, X, F, color_by="length", ax=ax,
+               title=f"{title}: {_plural(len(X), 'collision-free path')}")
+    if references:
+        plot_reference_paths(problem, ax=ax, paths=references)
+    written.append(out / "paths.png")
+    _save(fig, written[-1])
+
+    fig = Figure(figsize=(7.5, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    plot_front(F, ax=ax, title=f"{title}: Pareto front")
+    ax.set_box_aspect(None, zoom=0.88)
+    written.append(out / "front.png")
+    _save(fig, written[-1])
+
+    written.append(out / "front.json")
+    _write_json(written[-1], front_json(problem, X, F, settings, references))
+    props = {"scenario": problem.scenario.name, "algorithm": settings.get("algorithm")}
+    written.append(out / "front.geojson")
+    _write_json(written[-1], front_geojson(problem, X, F, props))
+    return written

@@ -1,0 +1,76 @@
+"""The package's layout rules, read from its imports: arrows point one way.
+
+- the library (everything outside ``pymoo_hmobbpso/app/``) never imports the application;
+- no import cycle between modules, lazy (function-level) imports included.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parents[1] / "pymoo_hmobbpso"
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(path: Path) -> set[str]:
+    """Every ``pymoo_hmobbpso`` module the file imports, at any depth of the code."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.module and \
+                node.module.startswith("pymoo_hmobbpso"):
+            found.add(node.module)
+        elif isinstance(node, ast.Import):
+            found |= {a.name for a in node.names if a.name.startswith("pymoo_hmobbpso")}
+    return found
+
+
+def _graph() -> dict[str, set[str]]:
+    files = {_module_name(p): p for p in PACKAGE.rglob("*.py")}
+    return {name: {m for m in _imports(path) if m in files and m != name}
+            for name, path in files.items()}
+
+
+def test_the_library_never_imports_the_application():
+    offenders = {name: sorted(m for m in deps if m.startswith("pymoo_hmobbpso.app"))
+                 for name, deps in _graph().items()
+                 if not name.startswith("pymoo_hmobbpso.app") and name != "pymoo_hmobbpso.__main__"}
+    assert not {k: v for k, v in offenders.items() if v}
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    state: dict[str, int] = {}
+    cycles: list[list[str]] = []
+
+    def visit(node: str, stack: list[str]) -> None:
+        state[node] = 1
+        for dep in sorted(graph[node]):
+            if state.get(dep) == 1:
+                cycles.append(stack[stack.index(dep):] + [dep])
+            elif dep not in state:
+                visit(dep, stack + [dep])
+        state[node] = 2
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [node])
+    return cycles
+
+
+def test_no_import_cycle_between_modules():
+    assert not _cycles(_graph())
+
+
+def test_the_checker_sees_a_cycle(tmp_path, monkeypatch):
+    """The rule above can fail: a planted pair of modules importing each other is a cycle."""
+    pkg = tmp_path / "pymoo_hmobbpso"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("def f():\n    from pymoo_hmobbpso.b import g\n")
+    (pkg / "b.py").write_text("from pymoo_hmobbpso.a import f\n")
+    monkeypatch.setattr(__import__(__name__), "PACKAGE", pkg)
+    assert _cycles(_graph()) == [["pymoo_hmobbpso.a", "pymoo_hmobbpso.b", "pymoo_hmobbpso.a"]]
