@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -452,6 +453,8 @@ def test_ctrl_c_exits_130_without_traceback(tmp_path):
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env(), cwd=tmp_path)
     try:
         assert proc.stderr is not None
+        ready, _, _ = select.select([proc.stderr], [], [], 120)  # fail, never hang
+        assert ready, "no progress line within 120 s"
         first = proc.stderr.readline()  # the progress display: the run is starting
         assert "0/1000000 gen" in first, first
         time.sleep(1.0)  # well into the generations
@@ -464,3 +467,60 @@ def test_ctrl_c_exits_130_without_traceback(tmp_path):
     assert "Traceback" not in err
     assert "interrupted" in err
     assert not (tmp_path / "o" / "front.json").exists()
+
+
+def test_a_map_without_obstacles_writes_valid_json(capsys, tmp_path):
+    """Clearance is infinite without obstacles: null in JSON, inf in the table."""
+    empty = tmp_path / "empty.json"
+    empty.write_text('{"start": [10, 50], "target": [90, 50], "obstacles": []}')
+    code, out, err = run_cli(capsys, "run", "-s", str(empty), "--n-gen", "3", "--pop-size", "8",
+                             "-q", "-o", str(tmp_path / "o"))
+    assert code == 0, err
+    doc = json.loads((tmp_path / "o" / "front.json").read_text())  # strict JSON: no Infinity
+    assert doc["paths"] and all(p["clearance"] is None for p in doc["paths"])
+    geo = json.loads((tmp_path / "o" / "front.geojson").read_text())
+    assert all(f["properties"]["clearance"] is None for f in geo["features"])
+    assert " inf" in out
+
+
+@pytest.mark.parametrize("target", [".", "sub/", "sub", ""])
+def test_an_image_option_that_names_a_folder_is_refused(capsys, tmp_path, monkeypatch, target):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "sub").mkdir()
+    code, _, err = run_cli(capsys, "show", "paper-exp1", "-o", target)
+    assert code == 2 and "must name an image file" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sub"]  # nothing written
+    assert not any((tmp_path / "sub").iterdir())
+
+
+def test_an_empty_output_folder_is_refused(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run_cli(capsys, "run", "--n-gen", "2", "-q", "-o", "")
+    assert code == 2 and "output folder must not be empty" in err
+    assert not any(tmp_path.iterdir())
+
+
+def test_a_bug_is_not_disguised_as_a_user_error(capsys, monkeypatch):
+    """Only package errors (and OS errors) become one line; a plain ValueError is a bug."""
+    from pymoo_hmobbpso.app import commands
+
+    def broken(args):
+        raise ValueError("internal inconsistency")
+
+    monkeypatch.setattr(commands, "cmd_scenarios", broken)
+    with pytest.raises(ValueError, match="internal inconsistency"):
+        cli.main(["scenarios"])
+
+
+def test_help_and_version_compile_nothing():
+    """--help and --version answer without compiling a kernel."""
+    code = ("import sys\nfrom pymoo_hmobbpso.app.cli import main\n"
+            "for argv in (['--version'], ['--help'], ['run', '--help'], ['study', '--help']):\n"
+            "    try:\n        main(argv)\n    except SystemExit:\n        pass\n"
+            "g = sys.modules.get('pymoo_hmobbpso.geometry')\n"
+            "kernels = [v for v in vars(g).values() if hasattr(v, 'signatures')] if g else []\n"
+            "print(any(k.signatures for k in kernels))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=_env(), timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip().splitlines()[-1] == "False"

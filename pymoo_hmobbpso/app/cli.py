@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from pymoo_hmobbpso import __version__
 from pymoo_hmobbpso.app.arguments import (
@@ -23,10 +23,21 @@ from pymoo_hmobbpso.app.arguments import (
     _int_at_least,
     _Parser,
 )
-from pymoo_hmobbpso.app.commands import cmd_demo, cmd_gui, cmd_run, cmd_scenarios, cmd_show
 from pymoo_hmobbpso.errors import HMOBBPSOError
 
 __all__ = ["main", "build_parser"]
+
+
+def _command(name: str) -> Callable[[argparse.Namespace], int]:
+    """The subcommand ``name`` of :mod:`pymoo_hmobbpso.app.commands`, imported when it runs:
+    ``--help`` and ``--version`` load no optimiser and compile no kernel."""
+    def run(args: argparse.Namespace) -> int:
+        from pymoo_hmobbpso.app import commands
+
+        return getattr(commands, name)(args)
+
+    run.__name__ = name
+    return run
 
 
 def _add_budget(p: argparse.ArgumentParser, n_gen: int = 200) -> None:
@@ -56,14 +67,14 @@ def _add_demo(sub: argparse._SubParsersAction) -> None:
                    help="map (default paper-exp1)")
     _add_budget(p)
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_demo)
+    p.set_defaults(func=_command("cmd_demo"))
 
 
 def _add_scenarios(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("scenarios", help="list the built-in maps",
                        description="List the built-in maps with their start, target and size.")
     p.add_argument("--long", "-l", action="store_true", help="full descriptions")
-    p.set_defaults(func=cmd_scenarios)
+    p.set_defaults(func=_command("cmd_scenarios"))
 
 
 def _add_show(sub: argparse._SubParsersAction) -> None:
@@ -80,7 +91,7 @@ def _add_show(sub: argparse._SubParsersAction) -> None:
                    "shortest path")
     p.add_argument("--robot-radius", type=_float_in(0.0), default=None, metavar="R",
                    help="robot radius (default: the map's)")
-    p.set_defaults(func=cmd_show)
+    p.set_defaults(func=_command("cmd_show"))
 
 
 def _add_run(sub: argparse._SubParsersAction) -> None:
@@ -107,7 +118,7 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--out", default="hmobbpso-out", metavar="OUTDIR",
                    help="output folder (default hmobbpso-out)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_run)
+    p.set_defaults(func=_command("cmd_run"))
 
 
 def _add_gui(sub: argparse._SubParsersAction) -> None:
@@ -126,7 +137,7 @@ def _add_gui(sub: argparse._SubParsersAction) -> None:
                    help="show the exact reference paths from the start")
     p.add_argument("--snapshot", metavar="FILE",
                    help="render the window to an image file instead of opening it")
-    p.set_defaults(func=cmd_gui)
+    p.set_defaults(func=_command("cmd_gui"))
 
 
 def build_parser() -> argparse.ArgumentParser:

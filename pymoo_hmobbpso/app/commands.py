@@ -4,6 +4,7 @@ library and prints or writes what it got."""
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 from pathlib import Path
 from typing import Any
@@ -33,7 +34,21 @@ from pymoo_hmobbpso.scenario import Scenario
 __all__ = ["cmd_demo", "cmd_run", "cmd_scenarios", "cmd_show", "cmd_gui"]
 
 
+def _image_file(name: str, option: str) -> Path:
+    """``name`` as the path of an image to write: a file in an existing folder, not a folder."""
+    path = Path(name)
+    if not name.strip() or name.endswith(("/", os.sep)) or path.is_dir() or \
+            path.name in ("", ".", ".."):
+        raise CLIError(f"{option} must name an image file such as map.png, got {name!r}",
+                       EXIT_USAGE)
+    if path.parent != Path("") and not path.parent.is_dir():
+        raise CLIError(f"cannot write {name!r}: folder {str(path.parent)!r} does not exist")
+    return path
+
+
 def _prepare_out(out: str) -> Path:
+    if not out.strip():
+        raise CLIError("the output folder must not be empty; give one with -o OUTDIR", EXIT_USAGE)
     return writable_folder(out, "output folder", CLIError)
 
 
@@ -162,9 +177,7 @@ def cmd_show(args: argparse.Namespace) -> int:
         return 0
     from matplotlib.figure import Figure
 
-    out = Path(args.output)
-    if out.parent != Path("") and not out.parent.is_dir():
-        raise CLIError(f"cannot write {args.output!r}: folder {str(out.parent)!r} does not exist")
+    out = _image_file(args.output, "-o")
     fig = Figure(figsize=(7, 7))
     draw(fig.add_subplot())
     print(f"wrote {_save(fig, out)}")
@@ -198,12 +211,13 @@ def cmd_gui(args: argparse.Namespace) -> int:
                "n_gen": args.n_gen, "pop_size": args.pop_size, "seed": args.seed,
                "reference": args.reference}
     if args.snapshot is not None:
+        snapshot = _image_file(args.snapshot, "--snapshot")
         from matplotlib.figure import Figure
 
         window = PlannerWindow(scenario, fig=Figure(figsize=PlannerWindow.FIGSIZE), **options)
         if args.run:
             window.run()
-        print(f"wrote {_save(window.fig, Path(args.snapshot), dpi=100)}")
+        print(f"wrote {_save(window.fig, snapshot, dpi=100)}")
         return 0
     if not _interactive_backend():
         raise CLIError("no display available for the planner window; use --snapshot FILE.png "

@@ -16,9 +16,14 @@ __all__ = ["front_table", "reference_table", "front_json", "front_geojson"]
 
 
 def _clearance(problem: Any, X: np.ndarray) -> np.ndarray:
-    """Each path's clearance d, measured: inverting the safety degree exp(-alpha d) gives
-    inf once it underflows to 0 (a large alpha or clearance), which JSON cannot hold."""
+    """Each path's clearance d, measured (inverting the safety degree exp(-alpha d) gives inf
+    once it underflows to 0); inf on a map without obstacles."""
     return problem.collisions_and_clearance(np.atleast_2d(X))[1]
+
+
+def _json_number(x: float) -> float | None:
+    """``x`` for JSON: a finite float, or None (``null``) for an infinite clearance."""
+    return float(x) if np.isfinite(x) else None
 
 
 def front_table(F: np.ndarray, alpha: float = 1.0, clearance: np.ndarray | None = None) -> str:
@@ -63,7 +68,7 @@ def _reference_json(references: dict[str, Any], alpha: float) -> dict[str, Any]:
     for name, planned in references.items():
         entry: dict[str, Any] = {"waypoints": np.asarray(planned.waypoints).tolist(),
                                  "length": float(planned.length),
-                                 "clearance": float(planned.clearance)}
+                                 "clearance": _json_number(planned.clearance)}
         if planned.x is not None:
             entry["x"] = [float(v) for v in planned.x]
         if planned.F is not None:
@@ -96,7 +101,7 @@ def front_json(problem: Any, X: np.ndarray, F: np.ndarray,
                 "x": [float(v) for v in X[k]],
                 "waypoints": W[k].tolist(),
                 "objectives": {o: float(F[k, j]) for j, o in enumerate(OBJECTIVES)},
-                "clearance": float(d[k]),
+                "clearance": _json_number(d[k]),
             }
             for k in range(len(X))
         ],
@@ -117,7 +122,7 @@ def front_geojson(problem: Any, X: np.ndarray, F: np.ndarray,
     features = []
     for k in range(len(X)):
         props = {"index": k, **{o: float(F[k, j]) for j, o in enumerate(OBJECTIVES)},
-                 "clearance": float(d[k]), **(properties or {})}
+                 "clearance": _json_number(d[k]), **(properties or {})}
         features.append({
             "type": "Feature",
             "id": k,
