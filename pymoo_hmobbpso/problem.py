@@ -19,6 +19,8 @@ from __future__ import annotations
 import numpy as np
 from pymoo.core.problem import Problem
 
+from pymoo_hmobbpso.checks import check_float, check_int
+from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.geometry import evaluate_encoded, path_collisions_and_clearance
 from pymoo_hmobbpso.scenario import Scenario
 
@@ -48,15 +50,10 @@ class PathPlanning(Problem):
     def __init__(self, scenario: Scenario, n_lines: int = 8, alpha: float = 1.0,
                  wall_clearance: bool = False, **kwargs) -> None:
         if not isinstance(scenario, Scenario):
-            raise TypeError(f"scenario must be a Scenario, got {type(scenario).__name__}")
-        if isinstance(n_lines, bool) or not isinstance(n_lines, (int, np.integer)) or n_lines < 1:
-            raise ValueError(f"n_lines must be an integer >= 1, got {n_lines!r}")
-        alpha = float(alpha)
-        if not np.isfinite(alpha) or alpha <= 0:
-            raise ValueError(f"alpha must be a finite number > 0, got {alpha!r}")
+            raise HMOBBPSOError(f"scenario must be a Scenario, got {type(scenario).__name__}")
         self.scenario = scenario
-        self.n_lines = int(n_lines)
-        self.alpha = alpha
+        self.n_lines = check_int(n_lines, "n_lines", 1)
+        self.alpha = check_float(alpha, "alpha", 0.0, low_open=True)
         self.wall_clearance = bool(wall_clearance)
 
         st = scenario.target - scenario.start
@@ -104,8 +101,9 @@ class PathPlanning(Problem):
         X = np.asarray(X, dtype=float)
         single = X.ndim == 1
         X2 = np.atleast_2d(X)
-        if X2.shape[1] != self.n_lines:
-            raise ValueError(f"X must have {self.n_lines} columns (one per line), got {X2.shape}")
+        if X2.ndim != 2 or X2.shape[1] != self.n_lines:
+            raise HMOBBPSOError(f"X must have {self.n_lines} columns (one per line), "
+                                f"got shape {X.shape}")
         Y = np.zeros((X2.shape[0], self.n_lines + 2))
         Y[:, 1:-1] = X2
         W = self.to_global(np.broadcast_to(self.all_x, Y.shape), Y)
@@ -146,8 +144,25 @@ class PathPlanning(Problem):
         walls = self.scenario.bounds if self.wall_clearance else None
         return path_collisions_and_clearance(W, self.scenario.parts, walls=walls)
 
+    def check_X(self, X: np.ndarray) -> np.ndarray:
+        """``X`` as a finite float array of shape (N, n_lines), else :class:`HMOBBPSOError`.
+
+        Checked here, not only by pymoo's ``assert`` (gone under ``python -O``): the compiled
+        kernel trusts the shape, and a non-finite y' must never come out feasible.
+        """
+        X = np.asarray(X, dtype=float)
+        if X.ndim != 2 or X.shape[1] != self.n_lines:
+            raise HMOBBPSOError(f"X must have shape (N, {self.n_lines}), one column per line, "
+                                f"got {X.shape}")
+        finite = np.isfinite(X)
+        if not finite.all():
+            row = int(np.flatnonzero(~finite.all(axis=1))[0])
+            raise HMOBBPSOError(f"X must be finite; row {row} is {X[row].tolist()}")
+        return X
+
     def _evaluate(self, x, out, *args, **kwargs):
         sc = self.scenario
+        x = self.check_X(x)
         F, cv = evaluate_encoded(x, self.all_x, sc.start, sc.target, self.u, self.normal,
                                  self.alpha, sc.parts,
                                  walls=sc.bounds if self.wall_clearance else None)

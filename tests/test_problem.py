@@ -201,3 +201,39 @@ def test_numpy_methods_match_the_compiled_pass():
     assert np.allclose(F[:, 1], pb.smoothness(X), atol=1e-9)
     assert np.allclose(F[:, 2], np.exp(-pb.alpha * d), atol=1e-12)
     assert np.array_equal(G[:, 0], cv)
+
+
+@pytest.mark.parametrize("shape", [(1, 9), (1, 20), (1, 7), (8,), (2, 2, 8)])
+def test_a_wrongly_shaped_X_is_an_error_even_under_python_O(shape):
+    """pymoo's shape check is an ``assert``; the problem checks itself before the kernel."""
+    from pymoo_hmobbpso.errors import HMOBBPSOError
+
+    problem = PathPlanning(Scenario.builtin("paper-exp1"))
+    out: dict = {}
+    with pytest.raises(HMOBBPSOError, match=r"shape \(N, 8\)"):
+        problem._evaluate(np.zeros(shape), out)
+    assert not out
+
+
+@pytest.mark.parametrize("value", [np.inf, -np.inf, np.nan])
+def test_non_finite_decision_values_never_come_out_feasible(value):
+    from pymoo_hmobbpso.errors import HMOBBPSOError
+
+    problem = PathPlanning(Scenario.builtin("paper-exp1"))
+    X = np.zeros((3, 8))
+    X[1, 4] = value
+    with pytest.raises(HMOBBPSOError, match="row 1"):
+        problem.evaluate(X)
+
+
+def test_python_O_still_rejects_a_wrong_shape():
+    import subprocess
+    import sys
+
+    code = ("import numpy as np\nfrom pymoo_hmobbpso import PathPlanning, Scenario\n"
+            "p = PathPlanning(Scenario.builtin('paper-exp1'))\n"
+            "try:\n    p.evaluate(np.zeros((1, 9)))\nexcept ValueError as e:\n    print('refused', e)\n")
+    proc = subprocess.run([sys.executable, "-O", "-c", code], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("refused")
