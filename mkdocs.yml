@@ -6,6 +6,7 @@ strict: true
 
 theme:
   name: material
+  font: false  # system fonts: the site loads nothing from elsewhere
   features:
     - navigation.sections
     - navigation.top
@@ -35,7 +36,7 @@ markdown_extensions:
 
 extra_javascript:
   - javascripts/mathjax.js
-  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
+  - javascripts/vendor/mathjax/tex-svg.js
 
 validation:
   nav:

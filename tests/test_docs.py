@@ -46,6 +46,14 @@ def test_strict_build(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "site" / "index.html").is_file()
     assert (tmp_path / "site" / "cli" / "index.html").is_file()
+    # the site renders offline: MathJax comes with it, no page loads a script from elsewhere
+    assert (tmp_path / "site" / "javascripts" / "vendor" / "mathjax" / "tex-svg.js").is_file()
+    for page in (tmp_path / "site").rglob("*.html"):
+        html = page.read_text(encoding="utf-8")
+        loaded = re.findall(r'<script[^>]+src="([^"]+)"', html) + \
+            re.findall(r'<link[^>]+rel="(?:stylesheet|preconnect)"[^>]+href="([^"]+)"', html)
+        remote = [s for s in loaded if s.startswith(("http:", "https:", "//"))]
+        assert not remote, f"{page.relative_to(tmp_path)} loads {remote}"
 
 
 def test_nav_lists_every_page():
