@@ -62,16 +62,28 @@ class TestFeasibleArchive:
         out = FeasibleArchive().do(PROBLEM, make_pop([[1, 1], [2, 0]], [1, 2]), n_survive=5)
         assert len(out) == 0
 
-    def test_array_interface_agrees_with_do(self):
+    @pytest.mark.parametrize("n_survive", [10, 200])
+    def test_selection_agrees_with_a_brute_force_definition(self, n_survive):
+        """Kept = the feasible rows no feasible row dominates, cut to ``n_survive`` by crowding
+        with every objective's extremes kept (checked pair by pair, not with the archive's
+        own helpers)."""
         rng = np.random.default_rng(4)
-        F, cv = rng.random((40, 3)), (rng.random(40) < 0.3).astype(float)
-        idx, crowding = FeasibleArchive().select(F, cv, 10, np.random.default_rng(1))
+        F, cv = rng.random((120, 3)), (rng.random(120) < 0.3).astype(float)
+        feasible = np.flatnonzero(cv == 0)
+        front = [i for i in feasible
+                 if not any(np.all(F[j] <= F[i]) and np.any(F[j] < F[i]) for j in feasible)]
         pop = FeasibleArchive().do(
-            PROBLEM, make_pop(F, cv), n_survive=10, random_state=np.random.default_rng(1)
+            PROBLEM, make_pop(F, cv), n_survive=n_survive, random_state=np.random.default_rng(1)
         )
-        assert ids(pop) == idx.tolist()
-        np.testing.assert_array_equal(pop.get("crowding"), crowding)
-        assert np.all(cv[idx] == 0)
+        kept = ids(pop)
+        if n_survive >= len(front):
+            assert kept == front
+        else:
+            assert len(front) > n_survive and len(kept) == n_survive  # truncation happened
+            assert set(kept) <= set(front)
+            extremes = {front[int(np.argmin(F[front, j]))] for j in range(3)} | \
+                {front[int(np.argmax(F[front, j]))] for j in range(3)}
+            assert extremes <= set(kept)
 
 
 class TestInfeasibleArchive:
@@ -85,12 +97,13 @@ class TestInfeasibleArchive:
         assert ids(out) == [1, 3]
 
     def test_keeps_the_least_infeasible_when_truncating(self):
-        rng = np.random.default_rng(2)
-        F = rng.random((30, 2))
-        cv = rng.integers(1, 6, size=30).astype(float)
-        cv[17] = 0.5  # the unique least infeasible
-        out = InfeasibleArchive().do(PROBLEM, make_pop(F, cv), n_survive=4, random_state=rng)
-        assert len(out) == 4
+        x = np.linspace(0.0, 1.0, 30)
+        F = np.c_[x, 1.0 - x]  # 30 mutually non-dominated points of equal cv ...
+        cv = np.full(30, 3.0)
+        cv[17] = 0.5  # ... and one interior point that is the unique least infeasible
+        out = InfeasibleArchive().do(PROBLEM, make_pop(F, cv), n_survive=4,
+                                     random_state=np.random.default_rng(2))
+        assert len(out) == 4  # 30 non-dominated members: truncation really happened
         assert 17 in ids(out)
 
 

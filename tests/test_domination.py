@@ -97,13 +97,34 @@ class TestCrowdingDistance:
     @given(arrays(np.float64, st.tuples(st.integers(3, 12), st.integers(2, 4)), unique=True,
                   elements=st.floats(0, 100, allow_nan=False)))  # fmt: skip
     def test_interior_values_match_pymoo(self, F):
-        # pymoo breaks ties between equal values differently; compare where no ties exist
-        if any(len(np.unique(F[:, j])) < len(F) for j in range(F.shape[1])):
-            return
+        # unique=True: no two values are equal, so pymoo's tie handling plays no part
         ours, theirs = crowding_distance(F), calc_crowding_distance(F)
         finite = np.isfinite(theirs)
         np.testing.assert_array_equal(np.isfinite(ours), finite)
         np.testing.assert_allclose(ours[finite], theirs[finite] * F.shape[1])
+
+
+    @settings(max_examples=80, deadline=None)
+    @given(arrays(np.float64, st.tuples(st.integers(3, 10), st.integers(2, 3)),
+                  elements=st.integers(0, 3).map(float)))  # few values: many ties
+    def test_ties_follow_the_documented_stable_rule(self, F):
+        """With ties, equal values keep their row order: a plain loop over the definition."""
+        n, k = F.shape
+        ref = np.zeros(n)
+        for j in range(k):
+            order = sorted(range(n), key=lambda i: (F[i, j], i))
+            span = F[order[-1], j] - F[order[0], j]
+            if span == 0:
+                continue
+            ref[order[0]] = ref[order[-1]] = np.inf
+            for a in range(1, n - 1):
+                ref[order[a]] += (F[order[a + 1], j] - F[order[a - 1], j]) / span
+        np.testing.assert_array_equal(crowding_distance(F), ref)
+
+    def test_pymoo_agrees_on_the_extremes_of_a_set_with_ties(self):
+        F = np.array([[0.0, 4.0], [1.0, 2.0], [1.0, 2.5], [2.0, 1.0], [4.0, 0.0]])
+        ours, theirs = crowding_distance(F), calc_crowding_distance(F)
+        np.testing.assert_array_equal(np.isinf(ours), np.isinf(theirs))
 
 
 class TestTruncation:

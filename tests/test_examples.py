@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 
@@ -67,7 +68,8 @@ def test_quickstart(tmp_path):
     assert out.startswith(f"{len(rows)} collision-free paths")
     assert 1 <= len(rows) <= 10
     lengths = [float(r[0]) for r in rows]
-    assert lengths == sorted(lengths) and lengths[0] > 80.8  # longer than the segment S-T
+    straight = float(np.hypot(*np.subtract((90.593, 29.846), (10.311, 68.857))))  # |ST| 89.258
+    assert lengths == sorted(lengths) and lengths[0] > straight  # longer than the segment S-T
     assert_png(tmp_path / "quickstart.png")
 
 

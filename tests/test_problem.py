@@ -232,7 +232,8 @@ def test_python_O_still_rejects_a_wrong_shape():
 
     code = ("import numpy as np\nfrom pymoo_hmobbpso import PathPlanning, Scenario\n"
             "p = PathPlanning(Scenario.builtin('paper-exp1'))\n"
-            "try:\n    p.evaluate(np.zeros((1, 9)))\nexcept ValueError as e:\n    print('refused', e)\n")
+            "try:\n    p.evaluate(np.zeros((1, 9)))\n"
+            "except ValueError as e:\n    print('refused', e)\n")
     proc = subprocess.run([sys.executable, "-O", "-c", code], capture_output=True, text=True,
                           timeout=300)
     assert proc.returncode == 0, proc.stderr
