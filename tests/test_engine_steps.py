@@ -81,3 +81,13 @@ def test_mutants_are_evaluated_counted_and_offered_to_the_archives(problem, monk
     np.testing.assert_array_equal(algorithm._swarm.X[row], best)
     archived = algorithm.feasible_archive.get("X")
     assert any(np.array_equal(best, x) for x in archived)
+
+
+@pytest.mark.parametrize("termination", [("n_gen", 0), ("n_gen", -1), ("n_eval", 0)])
+def test_an_empty_run_length_is_refused(problem, termination):
+    from pymoo.optimize import minimize
+
+    from pymoo_hmobbpso.errors import HMOBBPSOError
+
+    with pytest.raises(HMOBBPSOError, match="run length"):
+        minimize(problem, HMOBBPSO(), termination, seed=1)

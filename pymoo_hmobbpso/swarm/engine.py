@@ -40,6 +40,7 @@ from pymoo.termination.max_eval import MaximumFunctionCallTermination
 from pymoo.termination.max_gen import MaximumGenerationTermination
 
 from pymoo_hmobbpso.checks import check_int, check_probability
+from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.swarm.archives import FeasibleArchive, InfeasibleArchive, binary_tournament
 from pymoo_hmobbpso.swarm.display import SwarmOutput
 from pymoo_hmobbpso.swarm.domination import constrained_relation, crowding_distance
@@ -261,6 +262,9 @@ class MultiObjectiveSwarm(Algorithm):
         self.xl = np.asarray(xl, dtype=float)
         self.xu = np.asarray(xu, dtype=float)
         self._lengths = run_length(self.termination)
+        for kind, n in self._lengths:
+            if not n >= 1:  # NaN too
+                raise HMOBBPSOError(f"the run length ({kind!r}, {n!r}) must be at least 1")
         if self.update.needs_run_length and not self._lengths:
             raise ValueError(
                 f"{type(self).__name__}'s coefficient schedule needs the run length: pass a "
