@@ -177,31 +177,41 @@ def plot_paths(
     X = np.atleast_2d(np.asarray(X, dtype=float))
     W = problem.waypoints(X)  # (N, m+2, 2)
     if color_by is None:
-        coll = LineCollection(W, colors="#2c7fb8", lw=1.4, alpha=0.9, zorder=4)
-        ax.add_collection(coll)
+        ax.add_collection(LineCollection(W, colors="#2c7fb8", lw=1.4, alpha=0.9, zorder=4))
     else:
         if F is None:
             F = problem.evaluate(X, return_values_of=["F"])
-        values = np.atleast_2d(np.asarray(F, dtype=float))[:, objective_column(color_by)]
-        lo, hi = (float(values.min()), float(values.max())) if clim is None else map(float, clim)
-        if hi <= lo:  # one path or all equal: still a readable colour bar
-            span = max(abs(lo) * 1e-3, 1e-9)
-            lo, hi = lo - span, hi + span
-        coll = LineCollection(W, array=values, cmap=cmap, norm=Normalize(lo, hi), lw=1.6,
-                              alpha=0.95, zorder=4)
-        ax.add_collection(coll)
-        name = color_by if isinstance(color_by, str) else OBJECTIVES[objective_column(color_by)]
-        cb = ax.figure.colorbar(coll, ax=None if cax is not None else ax, cax=cax,
-                                shrink=0.8 if cax is None else 1.0, pad=0.02)
-        cb.set_label(OBJECTIVE_LABELS.get(name, name))
+        _colored_paths(ax, W, np.atleast_2d(np.asarray(F, dtype=float)), color_by, cmap, cax,
+                       clim)
     ax.plot(W[:, 1:-1, 0].ravel(), W[:, 1:-1, 1].ravel(), ls="none", marker=".", ms=3,
             color="black", alpha=0.5, zorder=4.5)
     if highlight is not None:
-        h = W[int(highlight)]
-        ax.plot(h[:, 0], h[:, 1], color="white", lw=5.0, zorder=5, solid_capstyle="round")
-        ax.plot(h[:, 0], h[:, 1], color=HIGHLIGHT_COLOR, lw=2.6, marker="o", ms=4, zorder=5.5,
-                label=f"path {int(highlight)}")
+        _highlight_path(ax, W[int(highlight)], f"path {int(highlight)}")
     return ax
+
+
+def _colored_paths(ax: Axes, W: np.ndarray, F: np.ndarray, color_by: str | int, cmap: str,
+                   cax: Axes | None, clim: tuple[float, float] | None) -> None:
+    """The paths ``W`` (N, k, 2) coloured by one objective of ``F``, with a colour bar."""
+    values = F[:, objective_column(color_by)]
+    lo, hi = (float(values.min()), float(values.max())) if clim is None else map(float, clim)
+    if hi <= lo:  # one path or all equal: still a readable colour bar
+        span = max(abs(lo) * 1e-3, 1e-9)
+        lo, hi = lo - span, hi + span
+    coll = LineCollection(W, array=values, cmap=cmap, norm=Normalize(lo, hi), lw=1.6,
+                          alpha=0.95, zorder=4)
+    ax.add_collection(coll)
+    name = color_by if isinstance(color_by, str) else OBJECTIVES[objective_column(color_by)]
+    cb = ax.figure.colorbar(coll, ax=None if cax is not None else ax, cax=cax,
+                            shrink=0.8 if cax is None else 1.0, pad=0.02)
+    cb.set_label(OBJECTIVE_LABELS.get(name, name))
+
+
+def _highlight_path(ax: Axes, h: np.ndarray, label: str) -> None:
+    """One path (k, 2) drawn on top: thick, in the highlight colour, on a white halo."""
+    ax.plot(h[:, 0], h[:, 1], color="white", lw=5.0, zorder=5, solid_capstyle="round")
+    ax.plot(h[:, 0], h[:, 1], color=HIGHLIGHT_COLOR, lw=2.6, marker="o", ms=4, zorder=5.5,
+            label=label)
 
 
 def plot_front(
@@ -249,32 +259,18 @@ def plot_front(
     is3d = getattr(ax, "name", "") == "3d"
     if n_obj == 3 and not is3d:
         raise ValueError("plot_front needs a 3-D Axes (projection='3d') for three objectives")
-    cols = [F[:, k] for k in range(n_obj)]
     style: dict[str, Any] = {"s": 36, "edgecolors": "black", "linewidths": 0.5, "zorder": 3}
     if color_by is not None and len(F) > 0 and n_obj == 3:
         style.update(c=F[:, objective_column(color_by)], cmap=cmap)
     else:
         style.update(color="#2c7fb8")
     style.update(scatter_kwargs)
-    if is3d:
-        if stems and len(F) > 0:  # drop lines to the floor make depth readable
-            floor = float(F[:, 2].min())
-            segs = [[(f[0], f[1], floor), (f[0], f[1], f[2])] for f in F]
-            from mpl_toolkits.mplot3d.art3d import Line3DCollection
-
-            ax.add_collection3d(Line3DCollection(segs, colors="#8c8c8c", linewidths=0.7,
-                                                 zorder=2))
-        ax.scatter(*cols, depthshade=False, **style)
-    else:
-        ax.scatter(*cols, **style)
+    if is3d and stems and len(F) > 0:
+        _stems(ax, F)
+    _scatter(ax, F.T, is3d, **style)
     if picked is not None and len(F) > 0:
-        p = F[int(picked)]
-        ring = {"s": 180, "facecolors": "none", "edgecolors": HIGHLIGHT_COLOR, "linewidths": 2.2,
-                "zorder": 4}
-        if is3d:
-            ax.scatter(*p, depthshade=False, **ring)
-        else:
-            ax.scatter(*p, **ring)
+        _scatter(ax, F[int(picked)], is3d, s=180, facecolors="none",
+                 edgecolors=HIGHLIGHT_COLOR, linewidths=2.2, zorder=4)
     ax.set_xlabel(labels[0])
     ax.set_ylabel(labels[1])
     if is3d:
@@ -282,6 +278,23 @@ def plot_front(
     if title:
         ax.set_title(title)
     return ax
+
+
+def _scatter(ax: Axes, cols: np.ndarray, is3d: bool, **style: Any) -> None:
+    """``ax.scatter`` of the coordinate columns ``cols``; no depth shading in 3-D."""
+    if is3d:
+        ax.scatter(*cols, depthshade=False, **style)
+    else:
+        ax.scatter(*cols, **style)
+
+
+def _stems(ax: Axes, F: np.ndarray) -> None:
+    """Thin lines from each 3-D point down to the lowest safety value: depth made readable."""
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+    floor = float(F[:, 2].min())
+    segs = [[(f[0], f[1], floor), (f[0], f[1], f[2])] for f in F]
+    ax.add_collection3d(Line3DCollection(segs, colors="#8c8c8c", linewidths=0.7, zorder=2))
 
 
 #: How :func:`plot_reference_paths` draws each reference path: label, colour, line style.
