@@ -38,6 +38,12 @@ __all__ = ["RefinedFront", "Fillet", "path_objectives", "refine_front", "fillet"
 _DEG = 180.0 / np.pi
 #: Pull steps tried for each vertex, as fractions of the way to its neighbours' midpoint.
 _STEPS = (1.0, 0.5, 0.25, 0.125)
+#: Relative rounding allowed for filleted paths: an arc's first point lies on the first
+#: segment only to rounding, which can move theta_0 by ~1e-14 degrees.
+_ROUND = 1e-12
+#: With ``smooth=r``, paths are tightened to keep this x r more clearance than their source,
+#: so that fillet arcs (which cut inside the corners) have room.
+SMOOTH_MARGIN = 0.1
 
 
 @dataclass(frozen=True)
@@ -309,13 +315,17 @@ def _fillet_corner(a, v, b, r):
 
 
 def fillet(problem: PathPlanning, path: np.ndarray, radius: float,
-           arc_step: float = 5.0) -> Fillet:
+           arc_step: float = 5.0, min_clearance: float | None = None) -> Fillet:
     """Round every inner corner of ``path`` with a circular arc of radius at most ``radius``.
 
     Each corner gets the largest radius <= ``radius`` whose tangent points stay within the
     half of both adjacent segments (so arcs never overlap) and whose arc keeps the path
-    collision-free, at least as far from the obstacles and no worse in any objective than
-    ``path``; if no radius down to radius / 1024 qualifies the corner stays sharp. Arcs are
+    collision-free, at least ``min_clearance`` (default: the path's own clearance) from the
+    obstacles and no worse in any objective than ``path``; if no radius down to radius / 1024
+    qualifies the corner stays sharp. Never worse means here: to 1e-12 relative (an arc's
+    tangent point lies on its segment only to rounding). An arc cuts inside its corner, so
+    a path that touches its clearance at a corner can only keep it sharp there:
+    ``refine_front(..., smooth=)`` therefore tightens with a margin first. Arcs are
     discretised with turns of at most ``arc_step`` degrees. The turn theta_0 at S (the robot's
     initial heading) is not a corner. Returns the new waypoints and the largest curvature
     1/r used (inf if a corner turning by more than ``arc_step`` stayed sharp).
@@ -334,6 +344,7 @@ def fillet(problem: PathPlanning, path: np.ndarray, radius: float,
     F0, cv0, d0 = path_objectives(problem, [P])
     if cv0[0] > 0:
         raise ValueError("path must be collision-free")
+    need = float(d0[0]) if min_clearance is None else float(min_clearance)
     parts, walls = problem.scenario.parts, _walls(problem)
     out = [P[0]]
     kmax = 0.0
@@ -351,7 +362,7 @@ def fillet(problem: PathPlanning, path: np.ndarray, radius: float,
         rmax = min(radius, min(room_in, room_out) / np.tan(phi / 2))
         done = False
         r = rmax
-        while r >= radius / 1024 and not done:
+        while r >= rmax / 1024 and not done:
             p1, p2, centre, phi_, side = _fillet_corner(a, v, b, r)
             n_arc = max(1, int(np.ceil(phi * _DEG / arc_step)))
             start = np.arctan2(*(p1 - centre)[::-1])
@@ -360,7 +371,7 @@ def fillet(problem: PathPlanning, path: np.ndarray, radius: float,
             arc[0], arc[-1] = p1, p2
             piece = np.vstack([a, arc, b])
             cv, d = path_collisions_and_clearance(piece[None], parts, walls=walls)
-            if cv[0] == 0 and d[0] >= d0[0]:
+            if cv[0] == 0 and d[0] >= need:
                 out.extend(arc)
                 kmax = max(kmax, 1.0 / r)
                 done = True
@@ -375,8 +386,10 @@ def fillet(problem: PathPlanning, path: np.ndarray, radius: float,
     keep = np.ones(len(Q), dtype=bool)
     keep[1:] = np.any(np.diff(Q, axis=0) != 0, axis=1)
     Q = Q[keep]
-    F1, cv1, _ = path_objectives(problem, [Q])
-    if cv1[0] > 0 or np.any(F1[0] > F0[0]):
+    F1, cv1, d1 = path_objectives(problem, [Q])
+    lim = F0[0] + _ROUND * (np.abs(F0[0]) + 1.0)
+    worse = np.any(F1[0, :2] > lim[:2]) or (min_clearance is None and F1[0, 2] > lim[2])
+    if cv1[0] > 0 or d1[0] < need or worse:
         return Fillet(P, 0.0 if len(P) == 2 else np.inf)
     return Fillet(Q, float(kmax))
 
@@ -394,6 +407,29 @@ def _non_dominated(F: np.ndarray) -> np.ndarray:
         elif np.any(le[:i] & ~lt[:i] & keep[:i]):
             keep[i] = False  # a duplicate of a kept row
     return np.flatnonzero(keep)
+
+
+def _refine_all(problem: PathPlanning, srcs: list[np.ndarray], F0: np.ndarray, d0: np.ndarray,
+                dreq: np.ndarray, smax: np.ndarray, spacings: Sequence[float], sweeps: int):
+    """Shortcut, then subdivide-tighten-shortcut per spacing; keep each path's last stage whose
+    re-evaluated objectives are all at most its source's F0 (exactly)."""
+    best = list(srcs)
+    bestF, bestd = F0.copy(), d0.copy()
+
+    def accept(cand: list[np.ndarray]) -> None:
+        F, cv, d = path_objectives(problem, cand)
+        good = (cv == 0) & np.all(F <= F0, axis=1)
+        for i in np.flatnonzero(good):
+            best[i], bestF[i], bestd[i] = cand[i], F[i], d[i]
+
+    cur = [_shortcut(problem, p, dreq[i], smax[i]) for i, p in enumerate(srcs)]
+    accept(cur)
+    for s in spacings:
+        h = s * problem.st_length
+        cur = _pull(problem, [_subdivide(p, h) for p in cur], dreq, smax, sweeps)
+        cur = [_shortcut(problem, p, dreq[i], smax[i]) for i, p in enumerate(cur)]
+        accept(cur)
+    return best, bestF, bestd
 
 
 def refine_front(problem: PathPlanning, X: np.ndarray | None = None,
@@ -415,8 +451,11 @@ def refine_front(problem: PathPlanning, X: np.ndarray | None = None,
     sweeps
         Maximum tightening sweeps per round.
     smooth
-        If given, a fillet radius: every refined path's corners are rounded by
-        :func:`fillet` (arcs of radius <= smooth) and ``curvature`` is reported.
+        If given, a fillet radius: every path is tightened keeping ``SMOOTH_MARGIN`` x smooth
+        more clearance than its source, then its corners are rounded by :func:`fillet`
+        (arcs of radius <= smooth), and ``curvature`` is reported. Smoothed paths are never
+        worse than their source to 1e-12 relative; a path whose fillet fails keeps its
+        unsmoothed refinement (curvature inf).
     arc_step
         Largest turn, in degrees, between two points of a discretised fillet arc.
 
@@ -445,29 +484,23 @@ def refine_front(problem: PathPlanning, X: np.ndarray | None = None,
         return empty
     F0, d0 = F0[ok], d0[ok]
     smax = F0[:, 1].copy()
-    best = [src[i] for i in ok]
-    bestF, bestd = F0.copy(), d0.copy()
-
-    def accept(cand: list[np.ndarray]) -> None:
-        F, cv, d = path_objectives(problem, cand)
-        good = (cv == 0) & np.all(F <= F0, axis=1)
-        for i in np.flatnonzero(good):
-            best[i], bestF[i], bestd[i] = cand[i], F[i], d[i]
-
-    cur = [_shortcut(problem, p, d0[i], smax[i]) for i, p in enumerate(best)]
-    accept(cur)
-    for s in sp:
-        h = s * problem.st_length
-        cur = _pull(problem, [_subdivide(p, h) for p in best], d0, smax, sweeps)
-        cur = [_shortcut(problem, p, d0[i], smax[i]) for i, p in enumerate(cur)]
-        accept(cur)
+    srcs = [src[i] for i in ok]
+    best, bestF, bestd = _refine_all(problem, srcs, F0, d0, d0, smax, sp, sweeps)
     curv = None
     if smooth is not None:
-        fl = [fillet(problem, p, smooth, arc_step) for p in best]
-        before = list(best)
-        accept([f.path for f in fl])
-        curv = np.array([f.curvature if best[i] is f.path else
-                         (0.0 if len(before[i]) == 2 else np.inf) for i, f in enumerate(fl)])
+        # tighten with a margin so that the arcs have room inside the corners, then fillet
+        margin = SMOOTH_MARGIN * float(smooth)
+        loose, _, _ = _refine_all(problem, srcs, F0, d0, d0 + margin, smax, sp, sweeps)
+        fl = [fillet(problem, p, smooth, arc_step, min_clearance=d0[i])
+              for i, p in enumerate(loose)]
+        F, cv, d = path_objectives(problem, [f.path for f in fl])
+        good = (cv == 0) & np.all(F <= F0 + _ROUND * (np.abs(F0) + 1.0), axis=1)
+        curv = np.full(len(srcs), np.inf)
+        for i in range(len(srcs)):
+            if good[i]:
+                best[i], bestF[i], bestd[i], curv[i] = fl[i].path, F[i], d[i], fl[i].curvature
+            elif len(best[i]) == 2:
+                curv[i] = 0.0
     keep = _non_dominated(bestF)
     return RefinedFront(
         F=bestF[keep], paths=[best[i] for i in keep], clearance=bestd[keep],

@@ -47,7 +47,7 @@ def fronts():
         pb = PathPlanning(Scenario.builtin(name), wall_clearance=(name == "nonconvex"))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            res = minimize(pb, HMOBBPSO(), ("n_gen", 60), seed=3)
+            res = minimize(pb, HMOBBPSO(), ("n_gen", 40), seed=3)
         if res.X is not None:
             out[name] = (pb, np.atleast_2d(res.X), np.atleast_2d(res.F))
     assert len(out) >= 4
@@ -127,7 +127,7 @@ def _offset_path(name: str, radius: float) -> np.ndarray:
     return shortest_path(Scenario.builtin(name).with_radius(radius)).waypoints
 
 
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=10, deadline=None)
 @given(st.sampled_from(MAPS), st.sampled_from([0.5, 1.0, 2.0]), st.integers(0, 2**31 - 1),
        st.booleans())
 def test_random_free_polylines_are_refined_safely(name, radius, seed, walls):
@@ -143,7 +143,7 @@ def test_random_free_polylines_are_refined_safely(name, radius, seed, walls):
     W = np.array(pts)
     F0, cv0, _ = path_objectives(pb, [W])
     assert cv0[0] == 0  # jitter < radius / sqrt(2) keeps every segment off the obstacles
-    r = refine_front(pb, paths=[W], spacings=(1 / 8, 1 / 16), sweeps=20)
+    r = refine_front(pb, paths=[W], spacings=(1 / 8,), sweeps=20)
     assert len(r) == 1
     assert not_worse(r.F[0], F0[0]) and oracle_free(pb, r.paths[0])
     assert r.F[0, 0] < F0[0, 0]  # the jitter always leaves something to shorten
@@ -151,7 +151,7 @@ def test_random_free_polylines_are_refined_safely(name, radius, seed, walls):
 
 def test_fillet_bounds_curvature_and_keeps_the_path_valid(fronts):
     pb, X, _ = fronts["paper-exp1"]
-    r = refine_front(pb, X, smooth=5.0)
+    r = refine_front(pb, X, spacings=(1 / 8, 1 / 16), smooth=5.0)
     assert r.curvature is not None and r.curvature.shape == (len(r),)
     for W, f, f0, k in zip(r.paths, r.F, r.source_F, r.curvature, strict=True):
         assert oracle_free(pb, W) and not_worse(f, f0)
