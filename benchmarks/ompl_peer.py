@@ -36,6 +36,7 @@ waypoint arrays`` registered with :func:`contender`, or ``--contenders package.m
     python benchmarks/ompl_peer.py --quick                     # 1 map, 2 seeds, 0.5 s
     nice -n 5 python benchmarks/ompl_peer.py                   # everything (about an hour)
     python benchmarks/ompl_peer.py --contenders hmobbpso+refine --resume   # add to stored runs
+    python benchmarks/ompl_peer.py --resume --merge other.json  # one table from several files
 """
 
 from __future__ import annotations
@@ -466,6 +467,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     ap.add_argument("--md", type=Path, default=RESULTS / "ompl_peer.md")
     ap.add_argument("--resume", action="store_true",
                     help="keep the runs stored in --json and only add missing ones")
+    ap.add_argument("--merge", type=Path, nargs="*", default=[],
+                    help="also take the runs stored in these result files (not rerun)")
     a = ap.parse_args(argv)
     if a.quick:
         a.maps, a.seeds, a.budgets = ["paper-exp1"], 2, [0.5]
@@ -476,15 +479,17 @@ def main(argv: Sequence[str] | None = None) -> None:
     seeds = list(range(1, a.seeds + 1))
 
     done: dict[tuple, dict] = {}
-    if a.resume and a.json.exists():
-        for r in json.loads(a.json.read_text())["records"]:
-            done[_key(r)] = r
+    for f in ([a.json] if a.resume and a.json.exists() else []) + list(a.merge):
+        for r in json.loads(f.read_text())["records"]:
+            done.setdefault(_key(r), r)
     # warm up (imports, compiled kernels) so that no measured run pays for loading them
     sc0 = Scenario.builtin(a.maps[0])
     path_collisions_and_clearance(np.stack([sc0.start, sc0.target])[None], sc0.parts)
     for c in contenders:
         if c.base is None:
             c.run(sc0, 1, [0.05]) if c.anytime else c.run(sc0, 1, 0.05)
+        else:
+            importlib.import_module("pymoo_hmobbpso.postprocess")
 
     skipped: dict[str, str] = {}
     a.json.parent.mkdir(parents=True, exist_ok=True)
