@@ -6,8 +6,7 @@ and the geometry kernels are compiled only when a problem is first evaluated.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from pymoo_hmobbpso.lazy import lazy_exports
 
 __version__ = "0.1.0"
 
@@ -37,14 +36,4 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS) + ["__version__"]
 
 
-def __getattr__(name: str) -> Any:
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'pymoo_hmobbpso' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return __all__
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())

@@ -7,8 +7,7 @@ variants) does not load pymoo's whole algorithm machinery.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from pymoo_hmobbpso.lazy import lazy_exports
 
 _EXPORTS = {
     "HMOBBPSO": "algorithms", "MOCPSO": "algorithms", "MOLPSO": "algorithms",
@@ -22,14 +21,4 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name: str) -> Any:
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'pymoo_hmobbpso.swarm' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return __all__
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())
