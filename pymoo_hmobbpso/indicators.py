@@ -5,8 +5,8 @@
 - :class:`Coverage` -- Zitzler's C-metric: ``Coverage(B)(A)`` is C(A, B), the fraction of B
   weakly dominated by some member of A.
 
-The hypervolume S(M, r) is pymoo's :class:`~pymoo.indicators.hv.HV`; the study report
-(:mod:`pymoo_hmobbpso.study.report`) fixes one reference point per map.
+The hypervolume S(M, r) is pymoo's :class:`~pymoo.indicators.hv.HV`; :func:`normalised_hv`
+applies it after the one normalisation the study report and the benchmarks share.
 
 All objectives are minimised. Every indicator rejects NaN and infinite objective values with
 a ``ValueError`` instead of returning NaN.
@@ -125,3 +125,31 @@ class Coverage(Indicator):
 
     def _do(self, F: np.ndarray, *args, **kwargs) -> float:
         return float(weakly_dominated(F, self.B).mean())
+
+
+def normalised_hv(F: ArrayLike, ideal: ArrayLike, nadir: ArrayLike, ref: float = 1.1) -> float:
+    """Hypervolume S(M, r) of ``F`` in objectives normalised by ``ideal`` and ``nadir``.
+
+    Each objective is mapped by (f - ideal) / (nadir - ideal) and the volume is taken with
+    the reference point (ref, ..., ref) in those units (pymoo's ``HV``). The study report
+    passes the ideal and nadir of the *union* of all fronts of a map (every algorithm,
+    variant and run), so that all of them share one normalisation and one reference point.
+
+    Zero range: an objective with ``nadir == ideal`` is only shifted (divided by 1, as
+    :class:`Spacing` does), so every point of the union lies at 0 in it and it contributes
+    the factor ``ref`` to the volume. An empty ``F`` has volume 0.0. Non-finite values, or
+    ``nadir < ideal``, raise ``ValueError``.
+    """
+    from pymoo.indicators.hv import HV
+
+    lo = _as_front(ideal, "ideal")
+    hi = _as_front(nadir, "nadir", n_obj=lo.shape[1])
+    if lo.shape[0] != 1 or hi.shape[0] != 1:
+        raise ValueError("ideal and nadir must each be one objective vector")
+    if np.any(hi < lo):
+        raise ValueError("nadir must be >= ideal in every objective")
+    A = _as_front(F, "F", n_obj=lo.shape[1])
+    if A.shape[0] == 0:
+        return 0.0
+    scale = np.where(hi[0] > lo[0], hi[0] - lo[0], 1.0)
+    return float(HV(ref_point=np.full(lo.shape[1], float(ref)))((A - lo[0]) / scale))
