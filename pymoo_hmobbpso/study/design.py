@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Iterable, Mapping
 from dataclasses import asdict, dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -17,13 +19,21 @@ from pymoo_hmobbpso.registry import (
     uses_variant,
 )
 from pymoo_hmobbpso.scenario import Scenario
-from pymoo_hmobbpso.study.store import STUDY_FORMAT, STUDY_VERSION, scenario_digest
+from pymoo_hmobbpso.study.schema import check_name
+from pymoo_hmobbpso.study.store import (
+    STUDY_FORMAT,
+    STUDY_VERSION,
+    _canonical,
+    scenario_digest,
+)
 
 #: The paper's two experiments (section V.A, V.B).
 DEFAULT_MAPS = ("paper-exp1", "paper-exp2")
 #: The DE scale factor F the paper uses on each of its maps; other maps get DEFAULT_F.
 PAPER_F = {"paper-exp1": 0.5, "paper-exp2": 0.7}
 DEFAULT_F = 0.5
+#: Longest run file name in bytes (a temporary name adds about 20 to it).
+MAX_FILENAME_BYTES = 220
 
 
 def variant_slug(variant: str | None) -> str:
@@ -76,10 +86,86 @@ def _split(values: str | Iterable[str] | None) -> list[str]:
     return list(dict.fromkeys(out))  # unique, in order
 
 
-
-
 def _scale_factor(value: Any, what: str) -> float:
     return check_float(value, what, 0.0, 2.0, low_open=True, error=StudyError)
+
+
+def _check_budget(runs: Any, n_gen: Any, pop_size: Any, n_lines: Any) -> tuple[int, ...]:
+    return (check_int(runs, "runs", 1, StudyError), check_int(n_gen, "n_gen", 1, StudyError),
+            check_int(pop_size, "pop_size", 2, StudyError),
+            check_int(n_lines, "n_lines", 1, StudyError))
+
+
+def _check_methods(algorithms: Any, variants: Any) -> tuple[list[str], list[str]]:
+    """Known, distinct algorithm and variant names; the variants only if a swarm uses them."""
+    algo_names, var_names = _split(algorithms), _split(variants)
+    if not algo_names:
+        raise StudyError("no algorithms given")
+    try:
+        algo_names = list(dict.fromkeys(check_algorithm(a) for a in algo_names))
+        var_names = [check_variant(v) for v in var_names]
+    except ValueError as exc:
+        raise StudyError(str(exc)) from None
+    if not any(uses_variant(a) for a in algo_names):
+        return algo_names, []
+    if not var_names:
+        raise StudyError("no DE variants given for the swarms")
+    return algo_names, var_names
+
+
+def _load_maps(maps: Any) -> dict[str, Scenario]:
+    """The scenarios by name; every name must be distinct and usable as a folder name."""
+    map_names = _split(maps)
+    if not map_names:
+        raise StudyError("no maps given")
+    scenarios: dict[str, Scenario] = {}
+    for m in map_names:
+        try:
+            sc = Scenario.load(m)
+        except (ScenarioError, OSError, ValueError) as exc:  # e.g. a NUL in a path
+            raise StudyError(str(exc) or f"cannot load map {m!r:.80}") from None
+        name = check_name(sc.name or Path(m).stem, "map name")
+        if name in scenarios:
+            raise StudyError(f"two maps are named {name!r}; give each map a distinct name")
+        scenarios[name] = sc
+    return scenarios
+
+
+def _scale_factors(names: Iterable[str], F: Any) -> dict[str, float]:
+    """The DE scale factor of each map: the paper's, one for all, or one per map."""
+    if F is None:
+        return {n: PAPER_F.get(n, DEFAULT_F) for n in names}
+    if isinstance(F, Mapping):
+        return {n: _scale_factor(F.get(n, PAPER_F.get(n, DEFAULT_F)), f"F[{n}]") for n in names}
+    return {n: _scale_factor(F, "F") for n in names}
+
+
+def _expand(names: Iterable[str], algos: list[str], variants: list[str],
+            factors: Mapping[str, float], runs: int, n_gen: int, pop_size: int,
+            n_lines: int) -> list[RunSpec]:
+    specs = [RunSpec(name, algo, variant, factors[name] if variant else None, seed, n_gen,
+                     pop_size, n_lines)
+             for name in names for algo in algos
+             for variant in (variants if uses_variant(algo) else [None])
+             for seed in range(1, runs + 1)]
+    longest = max(specs, key=lambda s: len(s.filename.encode("utf-8")))
+    if len(longest.filename.encode("utf-8")) > MAX_FILENAME_BYTES:
+        raise StudyError(f"run file name {longest.filename[:60]!r}... is too long; "
+                         "use smaller numbers")
+    return specs
+
+
+def _manifest(scenarios: Mapping[str, Scenario], factors: Mapping[str, float],
+              algos: list[str], variants: list[str], runs: int, n_gen: int, pop_size: int,
+              n_lines: int, specs: list[RunSpec]) -> dict[str, Any]:
+    return {
+        "format": STUDY_FORMAT, "version": STUDY_VERSION,
+        "maps": {n: {"F": factors[n], "sha256": scenario_digest(sc), "scenario": sc.to_dict()}
+                 for n, sc in scenarios.items()},
+        "algorithms": algos, "variants": variants,
+        "seeds": list(range(1, runs + 1)), "n_gen": n_gen, "pop_size": pop_size,
+        "n_lines": n_lines, "runs": [s.relpath for s in specs],
+    }
 
 
 def plan_study(maps: str | Iterable[str] = DEFAULT_MAPS,
@@ -90,62 +176,26 @@ def plan_study(maps: str | Iterable[str] = DEFAULT_MAPS,
     """Validate a design and expand it: (run specs, scenarios by map name, manifest dict).
 
     ``F`` is the DE scale factor: None uses :data:`PAPER_F` (0.5 on other maps), a number
-    applies to every map, a mapping gives it per map name. Raises :class:`StudyError`.
+    applies to every map, a mapping gives it per map name. Every name that becomes part of
+    a path is checked here, before any work. Raises :class:`StudyError`.
     """
-    runs = check_int(runs, "runs", 1, StudyError)
-    n_gen = check_int(n_gen, "n_gen", 1, StudyError)
-    pop_size = check_int(pop_size, "pop_size", 2, StudyError)
-    n_lines = check_int(n_lines, "n_lines", 1, StudyError)
-    map_names, algo_names, var_names = _split(maps), _split(algorithms), _split(variants)
-    if not map_names:
-        raise StudyError("no maps given")
-    if not algo_names:
-        raise StudyError("no algorithms given")
-    try:
-        algo_names = list(dict.fromkeys(check_algorithm(a) for a in algo_names))
-        var_names = [check_variant(v) for v in var_names]
-    except ValueError as exc:
-        raise StudyError(str(exc)) from None
-    swarms = [a for a in algo_names if uses_variant(a)]
-    if swarms and not var_names:
-        raise StudyError("no DE variants given for the swarms")
-
-    scenarios: dict[str, Scenario] = {}
-    for m in map_names:
-        try:
-            sc = Scenario.load(m)
-        except ScenarioError as exc:
-            raise StudyError(str(exc)) from None
-        name = sc.name or Path(m).stem
-        if name in scenarios:
-            raise StudyError(f"two maps are named {name!r}; give each map a distinct name")
-        if "/" in name or name.startswith("."):
-            raise StudyError(f"map name {name!r} cannot be used as a folder name")
-        scenarios[name] = sc
-
-    factors: dict[str, float] = {}
-    for name in scenarios:
-        if F is None:
-            factors[name] = PAPER_F.get(name, DEFAULT_F)
-        elif isinstance(F, Mapping):
-            factors[name] = _scale_factor(F.get(name, PAPER_F.get(name, DEFAULT_F)), f"F[{name}]")
-        else:
-            factors[name] = _scale_factor(F, "F")
-
-    specs: list[RunSpec] = []
-    for name in scenarios:
-        for algo in algo_names:
-            for variant in (var_names if uses_variant(algo) else [None]):
-                for seed in range(1, runs + 1):
-                    specs.append(RunSpec(name, algo, variant,
-                                         factors[name] if variant else None,
-                                         seed, n_gen, pop_size, n_lines))
-    manifest = {
-        "format": STUDY_FORMAT, "version": STUDY_VERSION,
-        "maps": {n: {"F": factors[n], "sha256": scenario_digest(sc), "scenario": sc.to_dict()}
-                 for n, sc in scenarios.items()},
-        "algorithms": algo_names, "variants": var_names if swarms else [],
-        "seeds": list(range(1, runs + 1)), "n_gen": n_gen, "pop_size": pop_size,
-        "n_lines": n_lines, "runs": [s.relpath for s in specs],
-    }
+    runs, n_gen, pop_size, n_lines = _check_budget(runs, n_gen, pop_size, n_lines)
+    algos, var_names = _check_methods(algorithms, variants)
+    scenarios = _load_maps(maps)
+    factors = _scale_factors(scenarios, F)
+    specs = _expand(scenarios, algos, var_names, factors, runs, n_gen, pop_size, n_lines)
+    manifest = _manifest(scenarios, factors, algos, var_names, runs, n_gen, pop_size, n_lines,
+                         specs)
     return specs, scenarios, manifest
+
+
+@lru_cache(maxsize=16)
+def _cached_problem(scenario_json: str, n_lines: int):
+    from pymoo_hmobbpso.problem import PathPlanning
+
+    return PathPlanning(Scenario.from_dict(json.loads(scenario_json)), n_lines=n_lines)
+
+
+def problem_of(scenario: Mapping[str, Any], n_lines: int):
+    """The :class:`~pymoo_hmobbpso.problem.PathPlanning` of a scenario dict (cached)."""
+    return _cached_problem(_canonical(dict(scenario)), n_lines)

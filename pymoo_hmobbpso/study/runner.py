@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
-import json
+import ctypes
 import os
 import platform
 import signal
 import socket
+import stat
+import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
-from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -24,16 +26,18 @@ from pymoo_hmobbpso.registry import (
     VARIANTS,
 )
 from pymoo_hmobbpso.scenario import Scenario
-from pymoo_hmobbpso.study.design import DEFAULT_MAPS, RunSpec, plan_study
+from pymoo_hmobbpso.study.design import DEFAULT_MAPS, RunSpec, plan_study, problem_of
+from pymoo_hmobbpso.study.lock import StudyLock
 from pymoo_hmobbpso.study.progress import Progress
 from pymoo_hmobbpso.study.store import (
     _canonical,
     _design,
-    _Lock,
     _sha256,
     _write_manifest,
     load_manifest,
     load_run,
+    real_folder,
+    remove_temporaries,
     write_run,
 )
 
@@ -65,13 +69,6 @@ def _versions() -> dict[str, str]:
     return out
 
 
-@lru_cache(maxsize=16)
-def _problem(scenario_json: str, n_lines: int):
-    from pymoo_hmobbpso.problem import PathPlanning
-
-    return PathPlanning(Scenario.from_dict(json.loads(scenario_json)), n_lines=n_lines)
-
-
 def execute_run(spec: Mapping[str, Any], scenario: Mapping[str, Any],
                 backend: str = "serial") -> dict[str, Any]:
     """Run one spec on one scenario (both as dicts, so any worker can take them).
@@ -81,7 +78,7 @@ def execute_run(spec: Mapping[str, Any], scenario: Mapping[str, Any],
     """
     s = RunSpec(**spec)
     scenario_json = _canonical(dict(scenario))
-    problem = _problem(scenario_json, s.n_lines)
+    problem = problem_of(scenario, s.n_lines)
     started = datetime.now(timezone.utc)
     t0, c0 = time.perf_counter(), time.process_time()
     front = optimise(problem, s.algorithm, variant=s.variant,
@@ -102,13 +99,17 @@ def execute_run(spec: Mapping[str, Any], scenario: Mapping[str, Any],
 
 def _run_state(path: Path, spec: RunSpec, digest: str) -> str:
     """'done', 'missing', 'corrupt' or 'stale' (another spec or another map version)."""
-    if not path.exists():
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
         return "missing"
+    if stat.S_ISDIR(mode):  # os.replace cannot put the run there: say so before any work
+        raise StudyError(f"{path} is a folder, where the run file belongs; move it away")
     try:
         run = load_run(path)
-    except CorruptRunFile:
+    except (CorruptRunFile, FileNotFoundError):
         return "corrupt"
-    if run.get("spec") != spec.to_dict() or run.get("scenario", {}).get("sha256") != digest:
+    if run["spec"] != spec.to_dict() or run["scenario"]["sha256"] != digest:
         return "stale"
     return "done"
 
@@ -128,12 +129,54 @@ def _run_serial(tasks: Sequence[Task], on_done: OnDone) -> None:
             on_done(spec, run)
 
 
-def _ignore_sigint() -> None:  # pool workers: only the parent handles Ctrl-C
+#: How often a pool worker checks that the study process still lives (seconds).
+WATCHDOG_INTERVAL = 0.5
+_PR_SET_PDEATHSIG = 1
+
+
+def _parent_gone(ppid: int, study_pid: int) -> bool:
+    return os.getppid() != ppid or not _pid_exists(study_pid)
+
+
+def _pid_exists(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # pragma: no cover - another user's process
+        return True
+    return True
+
+
+def _watch_parent(ppid: int, study_pid: int) -> None:
+    while not _parent_gone(ppid, study_pid):
+        time.sleep(WATCHDOG_INTERVAL)
+    os._exit(1)
+
+
+def _worker_init(study_pid: int) -> None:
+    """Pool workers: only the study handles Ctrl-C, and a worker dies with the study.
+
+    On Linux the kernel kills the worker when its parent ends (``PR_SET_PDEATHSIG``);
+    everywhere a daemon thread ends it once the parent is gone (``kill -9`` included).
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no usable libc
+            pass
+    ppid = os.getppid()
+    if ppid != study_pid and not _pid_exists(study_pid):
+        os._exit(1)  # the study ended before this worker started
+    threading.Thread(target=_watch_parent, args=(ppid, study_pid), daemon=True,
+                     name="hmobbpso-parent-watchdog").start()
 
 
 def _run_pool(tasks: Sequence[Task], jobs: int, on_done: OnDone) -> None:
-    pool = ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), initializer=_ignore_sigint)
+    pool = ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), initializer=_worker_init,
+                               initargs=(os.getpid(),))
     futures = {pool.submit(execute_run, spec.to_dict(), scenario, "local"): spec
                for spec, scenario in tasks}
     pending = set(futures)
@@ -222,6 +265,103 @@ def default_jobs() -> int:
         return os.cpu_count() or 1
 
 
+def _backend(jobs: int | None, scheduler: Any) -> tuple[str, int]:
+    if scheduler is not None:
+        return "dask", 0
+    jobs = default_jobs() if jobs is None else check_int(jobs, "jobs", 1, StudyError)
+    return ("serial" if jobs == 1 else "local"), jobs
+
+
+def _study_folder(out: str | Path) -> Path:
+    if not isinstance(out, (str, Path)) or "\0" in str(out) or not str(out):
+        raise StudyError(f"the study folder must be a path, got {out!r:.80}")
+    return writable_folder(out, "the study folder", StudyError)
+
+
+def _prepare(out: Path, manifest: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """Make runs/<map>/ (real folders), clear temporaries, store the design; its sessions.
+
+    The sessions of the previous call are kept when its design was the same; a
+    ``study.json`` that cannot be read is replaced.
+    """
+    for name in manifest["maps"]:
+        real_folder(out, "runs", name)
+    remove_temporaries(out)
+    sessions: list[dict[str, Any]] = []
+    if os.path.lexists(out / "study.json"):
+        try:
+            old = load_manifest(out)
+        except StudyError:
+            old = {}
+        if _design(old) == manifest:
+            sessions = list(old.get("sessions", []))
+    _write_manifest(out, manifest, sessions)
+    return sessions
+
+
+def _pending(out: Path, specs: Sequence[RunSpec], scenarios: Mapping[str, Scenario],
+             manifest: Mapping[str, Any], summary: StudySummary) -> list[Task]:
+    """The runs to execute; intact ones are counted as skipped, bad ones as redone."""
+    digests = {n: m["sha256"] for n, m in manifest["maps"].items()}
+    scen_dicts = {n: sc.to_dict() for n, sc in scenarios.items()}
+    tasks: list[Task] = []
+    for spec in specs:
+        state = _run_state(out / spec.relpath, spec, digests[spec.map])
+        if state == "done":
+            summary.skipped.append(spec.relpath)
+            continue
+        if state != "missing":
+            summary.redone[spec.relpath] = state
+        tasks.append((spec, scen_dicts[spec.map]))
+    return tasks
+
+
+def _storer(out: Path, summary: StudySummary, bar: Progress) -> OnDone:
+    """The callback that stores each finished run (or records its failure)."""
+    def on_done(spec: RunSpec, outcome: dict[str, Any] | BaseException) -> None:
+        error = f"{type(outcome).__name__}: {outcome}" if isinstance(outcome, BaseException) \
+            else None
+        if error is None:
+            try:
+                write_run(out / spec.relpath, outcome)
+            except (OSError, ValueError) as exc:
+                error = f"cannot store the run: {exc}"
+        if error is not None:
+            summary.failed[spec.relpath] = error
+            bar.update(ok=False)
+            return
+        summary.executed.append(spec.relpath)
+        bar.update(ok=True)
+    return on_done
+
+
+def _execute(tasks: Sequence[Task], backend: str, jobs: int, scheduler: Any,
+             on_done: OnDone) -> None:
+    if backend == "dask":
+        _run_dask(tasks, scheduler, on_done)
+    elif backend == "local" and len(tasks) > 1:
+        _run_pool(tasks, jobs, on_done)
+    elif tasks:
+        _run_serial(tasks, on_done)
+
+
+def _count_stored(out: Path, tasks: Sequence[Task], manifest: Mapping[str, Any],
+                  summary: StudySummary) -> None:
+    """After Ctrl-C: count the runs on disk (a Ctrl-C may land between storing and counting)."""
+    counted = set(summary.executed) | set(summary.failed)
+    for spec, _ in tasks:
+        if spec.relpath not in counted and _run_state(
+                out / spec.relpath, spec, manifest["maps"][spec.map]["sha256"]) == "done":
+            summary.executed.append(spec.relpath)
+
+
+def _session(summary: StudySummary, started: str) -> dict[str, Any]:
+    return {"started": started, "wall_s": round(summary.wall_s, 3), "backend": summary.backend,
+            "jobs": summary.jobs, "host": socket.gethostname(),
+            "executed": len(summary.executed), "skipped": len(summary.skipped),
+            "failed": len(summary.failed), "interrupted": summary.interrupted}
+
+
 def run_study(out: str | Path = "study-out", maps: str | Iterable[str] = DEFAULT_MAPS,
               algorithms: str | Iterable[str] = ALGORITHMS,
               variants: str | Iterable[str] = VARIANTS, runs: int = 30, n_gen: int = 200,
@@ -244,82 +384,23 @@ def run_study(out: str | Path = "study-out", maps: str | Iterable[str] = DEFAULT
     """
     specs, scenarios, manifest = plan_study(maps, algorithms, variants, runs, n_gen, pop_size,
                                             F, n_lines)
-    if scheduler is None:
-        jobs = default_jobs() if jobs is None else check_int(jobs, "jobs", 1, StudyError)
-        backend = "serial" if jobs == 1 else "local"
-    else:
-        backend, jobs = "dask", 0
-    out = writable_folder(out, "the study folder", StudyError)
-
+    backend, jobs = _backend(jobs, scheduler)
+    out = _study_folder(out)
     summary = StudySummary(out=out, total=len(specs), backend=backend, jobs=jobs)
-    t0 = time.perf_counter()
-    started = datetime.now(timezone.utc).isoformat()
-    with _Lock(out):
-        for tmp in out.glob("runs/*/.*.tmp"):  # left by a killed study
-            tmp.unlink(missing_ok=True)
-        sessions: list[dict[str, Any]] = []
-        if (out / "study.json").exists():
-            try:
-                old = load_manifest(out)
-            except StudyError:
-                old = {}
-            if _design(old) == manifest:
-                sessions = list(old.get("sessions", []))
-        _write_manifest(out, manifest, sessions)
-
-        digests = {n: m["sha256"] for n, m in manifest["maps"].items()}
-        scen_dicts = {n: sc.to_dict() for n, sc in scenarios.items()}
-        tasks: list[Task] = []
-        for spec in specs:
-            state = _run_state(out / spec.relpath, spec, digests[spec.map])
-            if state == "done":
-                summary.skipped.append(spec.relpath)
-            else:
-                if state != "missing":
-                    summary.redone[spec.relpath] = state
-                tasks.append((spec, scen_dicts[spec.map]))
-
+    t0, started = time.perf_counter(), datetime.now(timezone.utc).isoformat()
+    with StudyLock(out):
+        sessions = _prepare(out, manifest)
+        tasks = _pending(out, specs, scenarios, manifest, summary)
         bar = Progress(len(specs), len(summary.skipped), enabled=progress)
-
-        def on_done(spec: RunSpec, outcome: dict[str, Any] | BaseException) -> None:
-            if isinstance(outcome, BaseException):
-                summary.failed[spec.relpath] = f"{type(outcome).__name__}: {outcome}"
-                bar.update(ok=False)
-                return
-            try:
-                write_run(out / spec.relpath, outcome)
-            except (OSError, ValueError) as exc:
-                summary.failed[spec.relpath] = f"cannot store the run: {exc}"
-                bar.update(ok=False)
-                return
-            summary.executed.append(spec.relpath)
-            bar.update(ok=True)
-
         try:
-            if not tasks:
-                pass
-            elif backend == "dask":
-                _run_dask(tasks, scheduler, on_done)
-            elif backend == "local" and len(tasks) > 1:
-                _run_pool(tasks, jobs, on_done)
-            else:
-                _run_serial(tasks, on_done)
+            _execute(tasks, backend, jobs, scheduler, _storer(out, summary, bar))
         except KeyboardInterrupt:
             summary.interrupted = True
-            # a Ctrl-C may land between storing a run and counting it: count what is on disk
-            counted = set(summary.executed)
-            for spec, _ in tasks:
-                if spec.relpath not in counted and spec.relpath not in summary.failed and \
-                        _run_state(out / spec.relpath, spec, digests[spec.map]) == "done":
-                    summary.executed.append(spec.relpath)
+            _count_stored(out, tasks, manifest, summary)
         finally:
             bar.close()
             summary.wall_s = time.perf_counter() - t0
-            sessions.append({"started": started, "wall_s": round(summary.wall_s, 3),
-                             "backend": backend, "jobs": jobs, "host": socket.gethostname(),
-                             "executed": len(summary.executed), "skipped": len(summary.skipped),
-                             "failed": len(summary.failed), "interrupted": summary.interrupted})
-            _write_manifest(out, manifest, sessions)
+            _write_manifest(out, manifest, [*sessions, _session(summary, started)])
     if summary.interrupted:
         raise StudyInterrupted(summary)
     if report and summary.complete:
