@@ -20,6 +20,7 @@ union of all final fronts of that map, and r = (1.1, 1.1, 1.1) in normalised uni
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from collections.abc import Sequence
@@ -29,12 +30,13 @@ from typing import Any
 
 import numpy as np
 
-from pymoo_hmobbpso.errors import CorruptRunFile, ReportError, StudyError
-from pymoo_hmobbpso.indicators import Coverage, Spacing
+from pymoo_hmobbpso.errors import ReportError, StudyError
+from pymoo_hmobbpso.indicators import Coverage, Spacing, normalised_hv
+from pymoo_hmobbpso.problem import OBJECTIVES
 from pymoo_hmobbpso.registry import ALGORITHMS, DISPLAY_NAMES, VARIANTS
-from pymoo_hmobbpso.study.design import RunSpec, variant_slug
+from pymoo_hmobbpso.study.design import RunSpec, problem_of, variant_slug
 from pymoo_hmobbpso.study.progress import _clock
-from pymoo_hmobbpso.study.store import load_manifest, load_run
+from pymoo_hmobbpso.study.store import inside, load_manifest, load_run, real_folder, write_atomic
 
 __all__ = ["make_report", "load_study", "reference_points", "run_indicators", "hv_table",
            "coverage_table", "compare_hv", "StudyData", "ReportError", "REF", "ALPHA"]
@@ -51,20 +53,24 @@ PAPER_TABLES = {("paper-exp1", "rand/1"): 2, ("paper-exp1", "rand/2"): 3,
                 ("paper-exp2", "current-to-best/1"): 8}
 #: The paper's C-metric table of each map.
 PAPER_C_TABLES = {"paper-exp1": 5, "paper-exp2": 9}
-OBJ_NAMES = ("length", "smoothness", "safety")
 
 
 
 # --------------------------------------------------------------------------- loading
 @dataclass
 class StudyData:
-    """A study's manifest and the runs found intact (keyed by run file path)."""
+    """A study's manifest and the runs found intact (keyed by run file path).
+
+    ``missing`` lists absent runs and runs of another map version or design; ``corrupt``
+    the files that cannot be used, with the reason of each in ``problems``.
+    """
 
     out: Path
     manifest: dict[str, Any]
     runs: dict[str, dict[str, Any]] = field(default_factory=dict)
     missing: list[str] = field(default_factory=list)
     corrupt: list[str] = field(default_factory=list)
+    problems: dict[str, str] = field(default_factory=dict)
 
     def runs_of(self, map_name: str, algorithm: str | None = None,
                 variant: str | None | bool = False) -> list[dict[str, Any]]:
@@ -75,8 +81,29 @@ class StudyData:
         return sorted(out, key=lambda r: r["spec"]["seed"])
 
 
+def _load_listed(data: StudyData, rel: str) -> None:
+    """Read one run file listed in study.json into ``data`` (or list it as missing/corrupt)."""
+    try:
+        run = load_run(inside(data.out, rel, str(data.out / "study.json")))
+    except FileNotFoundError:
+        data.missing.append(rel)
+        return
+    except StudyError as exc:  # CorruptRunFile included: the file is named in the message
+        data.corrupt.append(rel)
+        data.problems[rel] = str(exc)
+        return
+    digest = data.manifest["maps"].get(run["spec"]["map"], {}).get("sha256")
+    if run["scenario"]["sha256"] != digest or RunSpec(**run["spec"]).relpath != rel:
+        data.missing.append(rel)  # a run of another version of the map or design
+        return
+    data.runs[rel] = run
+
+
 def load_study(out: str | Path) -> StudyData:
-    """Read the manifest and every run file it lists; bad files are listed, not used."""
+    """Read the manifest and every run file it lists; bad files are listed, not used.
+
+    Raises :class:`ReportError` if ``study.json`` is missing or invalid, or no run is usable.
+    """
     out = Path(out)
     try:
         manifest = load_manifest(out)
@@ -84,20 +111,7 @@ def load_study(out: str | Path) -> StudyData:
         raise ReportError(str(exc)) from None
     data = StudyData(out=out, manifest=manifest)
     for rel in manifest["runs"]:
-        path = out / rel
-        if not path.exists():
-            data.missing.append(rel)
-            continue
-        try:
-            run = load_run(path)
-        except CorruptRunFile:
-            data.corrupt.append(rel)
-            continue
-        digest = manifest["maps"].get(run["spec"]["map"], {}).get("sha256")
-        if run["scenario"]["sha256"] != digest or RunSpec(**run["spec"]).relpath != rel:
-            data.missing.append(rel)  # a run of another version of the map or design
-            continue
-        data.runs[rel] = run
+        _load_listed(data, rel)
     if not data.runs:
         raise ReportError(f"{out}: no finished runs to report "
                           f"({len(data.missing)} missing, {len(data.corrupt)} corrupt)")
@@ -128,36 +142,26 @@ def reference_points(data: StudyData) -> dict[str, dict[str, Any]]:
     return refs
 
 
+def _row(run: dict[str, Any], rel: str, ref: dict[str, Any]) -> dict[str, Any]:
+    s, F = run["spec"], _front(run)
+    n = len(F)
+    scaled = ref["ideal"] is not None and n >= 2
+    return {
+        "map": s["map"], "algorithm": s["algorithm"], "variant": s["variant"],
+        "F": s["F"], "seed": s["seed"], "n_front": n,
+        "hv": normalised_hv(F, ref["ideal"], ref["nadir"], REF) if n else 0.0,
+        "sp": Spacing()(F) if n >= 2 else math.nan,
+        "sp_norm": Spacing(zero_to_one=True, ideal=ref["ideal"], nadir=ref["nadir"])(F)
+        if scaled else math.nan,
+        "n_eval": run["result"]["n_eval"], "wall_s": run["meta"]["wall_s"],
+        "cpu_s": run["meta"]["cpu_s"], "file": rel,
+    }
+
+
 def run_indicators(data: StudyData, refs: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
     """One row per run: its spec, front size, HV, SP (raw), SP_n (normalised), time."""
-    from pymoo.indicators.hv import HV
-
-    hv: dict[str, Any] = {}
-    spn: dict[str, Spacing] = {}
-    for name, ref in refs.items():
-        if ref["ideal"] is not None:
-            ideal, nadir = np.asarray(ref["ideal"]), np.asarray(ref["nadir"])
-            hv[name] = HV(ref_point=np.full(3, REF), zero_to_one=True, ideal=ideal, nadir=nadir,
-                          norm_ref_point=False)
-            spn[name] = Spacing(zero_to_one=True, ideal=ideal, nadir=nadir)
-    raw = Spacing()
-    rows = []
-    for rel in data.manifest["runs"]:
-        run = data.runs.get(rel)
-        if run is None:
-            continue
-        s, F = run["spec"], _front(run)
-        n = len(F)
-        rows.append({
-            "map": s["map"], "algorithm": s["algorithm"], "variant": s["variant"],
-            "F": s["F"], "seed": s["seed"], "n_front": n,
-            "hv": float(hv[s["map"]](F)) if n else 0.0,
-            "sp": raw(F) if n >= 2 else math.nan,
-            "sp_norm": spn[s["map"]](F) if n >= 2 else math.nan,
-            "n_eval": run["result"]["n_eval"], "wall_s": run["meta"]["wall_s"],
-            "cpu_s": run["meta"]["cpu_s"], "file": rel,
-        })
-    return rows
+    return [_row(data.runs[rel], rel, refs[data.runs[rel]["spec"]["map"]])
+            for rel in data.manifest["runs"] if rel in data.runs]
 
 
 def compare_hv(x: Sequence[float], ref: Sequence[float], alpha: float = ALPHA
@@ -288,12 +292,19 @@ def _md(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
 
 
 def _csv(path: Path, headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:
-    with open(path, "w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(headers)
-        for r in rows:
-            w.writerow(["" if (isinstance(c, float) and math.isnan(c)) or c is None
-                        else repr(c) if isinstance(c, float) else c for c in r])
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf)
+    w.writerow(headers)
+    for r in rows:
+        w.writerow(["" if (isinstance(c, float) and math.isnan(c)) or c is None
+                    else repr(c) if isinstance(c, float) else c for c in r])
+    write_atomic(path, buf.getvalue())
+
+
+def _save(fig: Any, path: Path) -> None:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    write_atomic(path, buf.getvalue())
 
 
 HV_HEADERS = ("Algorithm", "Maximum S(M,r)", "Minimum S(M,r)", "Average S(M,r)", "Std",
@@ -322,21 +333,13 @@ def _grid(k: int) -> tuple[int, int]:
     return math.ceil(k / ncols), ncols
 
 
-def _problem(data: StudyData, name: str):
-    from pymoo_hmobbpso.problem import PathPlanning
-    from pymoo_hmobbpso.scenario import Scenario
-
-    sc = Scenario.from_dict(data.manifest["maps"][name]["scenario"])
-    return PathPlanning(sc, n_lines=data.manifest["n_lines"])
-
-
 def _figure_paths(data: StudyData, rows: list[dict[str, Any]], name: str,
                   variant: str | None, path: Path) -> None:
     from matplotlib.figure import Figure
 
     from pymoo_hmobbpso.plotting import plot_paths
 
-    problem = _problem(data, name)
+    problem = problem_of(data.manifest["maps"][name]["scenario"], data.manifest["n_lines"])
     algos = _present(data, rows, name, variant)
     nr, nc = _grid(len(algos))
     fig = Figure(figsize=(4.6 * nc, 4.4 * nr))
@@ -351,7 +354,7 @@ def _figure_paths(data: StudyData, rows: list[dict[str, Any]], name: str,
         ax.title.set_fontsize(9)
     what = f"DE/{variant}" if variant else "no DE variant"
     fig.suptitle(f"{name}: paths of the run with maximal S(M, r), {what}")
-    fig.savefig(path, dpi=110)
+    _save(fig, path)
 
 
 def _figure_fronts(data: StudyData, rows: list[dict[str, Any]], name: str,
@@ -379,7 +382,7 @@ def _figure_fronts(data: StudyData, rows: list[dict[str, Any]], name: str,
                 setter(a, b)
     what = f"DE/{variant}" if variant else "no DE variant"
     fig.suptitle(f"{name}: feasible archive of the run with maximal S(M, r), {what}")
-    fig.savefig(path, dpi=110)
+    _save(fig, path)
 
 
 def _figure_box(data: StudyData, rows: list[dict[str, Any]], name: str, path: Path) -> None:
@@ -404,49 +407,48 @@ def _figure_box(data: StudyData, rows: list[dict[str, Any]], name: str, path: Pa
         ax.grid(axis="y", alpha=0.3)
     axes[0].set_ylabel("S(M, r), normalised objectives, r = 1.1")
     fig.suptitle(f"{name}: hypervolume of every run")
-    fig.savefig(path, dpi=110)
+    _save(fig, path)
 
 
 # --------------------------------------------------------------------------- the report
-def make_report(out: str | Path, figures: bool = True) -> Path:
-    """Write ``report.md``, ``tables/`` and ``figures/`` of the study in ``out``; its path."""
-    data = load_study(out)
-    out = data.out
-    refs = reference_points(data)
-    rows = run_indicators(data, refs)
-    tdir, fdir = out / "tables", out / "figures"
-    tdir.mkdir(exist_ok=True)
-    if figures:
-        fdir.mkdir(exist_ok=True)
-    m = data.manifest
-    variants = _variants(data)
-    variant_list: list[str | None] = list(variants) or [None]
-
+def _write_run_tables(tdir: Path, rows: list[dict[str, Any]],
+                      refs: dict[str, dict[str, Any]]) -> None:
+    """``runs.csv`` and ``reference-points.{csv,json}``."""
     run_cols = ("map", "algorithm", "variant", "F", "seed", "n_front", "hv", "sp", "sp_norm",
                 "n_eval", "wall_s", "cpu_s", "file")
     _csv(tdir / "runs.csv", run_cols, [[r[c] for c in run_cols] for r in rows])
     ref_rows = [[n, *(r["ideal"] or [None] * 3), *(r["nadir"] or [None] * 3),
                  *(r["ref"] or [None] * 3), REF, r["n_points"]] for n, r in refs.items()]
     _csv(tdir / "reference-points.csv",
-         ["map", *[f"ideal_{o}" for o in OBJ_NAMES], *[f"nadir_{o}" for o in OBJ_NAMES],
-          *[f"ref_{o}" for o in OBJ_NAMES], "ref_normalised", "union_points"], ref_rows)
-    (tdir / "reference-points.json").write_text(json.dumps(refs, indent=1) + "\n")
+         ["map", *[f"ideal_{o}" for o in OBJECTIVES], *[f"nadir_{o}" for o in OBJECTIVES],
+          *[f"ref_{o}" for o in OBJECTIVES], "ref_normalised", "union_points"], ref_rows)
+    write_atomic(tdir / "reference-points.json", json.dumps(refs, indent=1) + "\n")
 
-    n_runs, n_have = len(m["runs"]), len(data.runs)
-    md = ["# Study report", ""]
-    md.append(f"Study folder `{out}`: {n_have} of {n_runs} runs stored"
-              + (f"; **{len(data.missing)} missing, {len(data.corrupt)} corrupt — the tables "
-                 f"below use only the stored runs**" if n_have < n_runs else "") + ".")
-    md.append("")
-    seeds = m["seeds"]
+
+def _md_stored(data: StudyData) -> list[str]:
+    """How many runs are stored, and which files could not be used and why."""
+    n_runs, n_have = len(data.manifest["runs"]), len(data.runs)
+    md = [f"Study folder `{data.out}`: {n_have} of {n_runs} runs stored"
+          + (f"; **{len(data.missing)} missing, {len(data.corrupt)} corrupt — the tables "
+             f"below use only the stored runs**" if n_have < n_runs else "") + ".", ""]
+    if data.problems:
+        md += ["Run files that cannot be used (they are run again on resume):", ""]
+        md += [f"- `{rel}`: {why}" for rel, why in list(data.problems.items())[:20]]
+        more = len(data.problems) - 20
+        md += ([f"- and {more} more"] if more > 0 else []) + [""]
+    return md
+
+
+def _md_design(data: StudyData) -> list[str]:
+    m, seeds = data.manifest, data.manifest["seeds"]
     maps = ", ".join(f"{n} (F = {v['F']:g})" for n, v in m["maps"].items())
-    md += ["| Design | |", "|---|---|",
-           f"| maps | {maps} |",
-           f"| algorithms | {', '.join(DISPLAY_NAMES[a] for a in _algorithms(data))} |",
-           f"| DE variants of the swarms | {', '.join(variants) or '—'} |",
-           f"| seeds | {seeds[0]}..{seeds[-1]} ({len(seeds)} runs per setting) |",
-           f"| population N, generations | {m['pop_size']}, {m['n_gen']} |",
-           f"| lines m | {m['n_lines']} |", ""]
+    md = ["| Design | |", "|---|---|",
+          f"| maps | {maps} |",
+          f"| algorithms | {', '.join(DISPLAY_NAMES[a] for a in _algorithms(data))} |",
+          f"| DE variants of the swarms | {', '.join(_variants(data)) or '—'} |",
+          f"| seeds | {seeds[0]}..{seeds[-1]} ({len(seeds)} runs per setting) |",
+          f"| population N, generations | {m['pop_size']}, {m['n_gen']} |",
+          f"| lines m | {m['n_lines']} |", ""]
     sessions = m.get("sessions", [])
     if sessions:
         md += ["Sessions of the study runner (wall-clock time of each call):", "",
@@ -455,92 +457,132 @@ def make_report(out: str | Path, figures: bool = True) -> Path:
                    [[s["started"][:19], s["backend"], s["jobs"] or "—", s["executed"],
                      s["skipped"], s["failed"], _clock(s["wall_s"]),
                      "yes" if s["interrupted"] else "no"] for s in sessions])]
+    return md
+
+
+def _md_timing(data: StudyData, rows: list[dict[str, Any]]) -> list[str]:
     per_algo = [[DISPLAY_NAMES[a], len(rs := [r for r in rows if r["algorithm"] == a]),
                  f"{np.mean([r['wall_s'] for r in rs]):.2f}",
                  f"{np.mean([r['cpu_s'] for r in rs]):.2f}",
                  f"{np.mean([r['n_eval'] for r in rs]):.0f}"]
                 for a in _algorithms(data) if any(r["algorithm"] == a for r in rows)]
-    md += ["Time of one run (wall clock, and CPU time of its process) and evaluations per run:",
-           "", _md(["algorithm", "runs", "mean wall s", "mean CPU s", "mean evaluations"],
-                   per_algo),
-           f"Sum over runs: wall {_clock(sum(r['wall_s'] for r in rows))}, "
-           f"CPU {_clock(sum(r['cpu_s'] for r in rows))}.", ""]
+    return ["Time of one run (wall clock, and CPU time of its process) and evaluations per run:",
+            "", _md(["algorithm", "runs", "mean wall s", "mean CPU s", "mean evaluations"],
+                    per_algo),
+            f"Sum over runs: wall {_clock(sum(r['wall_s'] for r in rows))}, "
+            f"CPU {_clock(sum(r['cpu_s'] for r in rows))}.", ""]
 
-    md += ["## Hypervolume reference points", "",
-           "S(M, r) is pymoo's `HV` after mapping each objective to [0, 1] by the ideal and "
-           "nadir of the union of all final fronts of the map (every algorithm, variant and "
-           f"run); r = ({REF}, {REF}, {REF}) in those units, shared by all runs of the map. "
-           "A run with no feasible path has S = 0. Values are comparable within a map only.",
-           "",
-           _md(["map", "ideal (length, smoothness °, safety)", "nadir", "r in objective units",
-                "points in union"],
-               [[n, _vec(r["ideal"]), _vec(r["nadir"]), _vec(r["ref"]), r["n_points"]]
-                for n, r in refs.items()])]
 
-    def paper(no: int | None) -> str:
-        return f" (the paper's Table {no})" if no else ""
+def _md_references(refs: dict[str, dict[str, Any]]) -> list[str]:
+    return ["## Hypervolume reference points", "",
+            "S(M, r) is pymoo's `HV` after mapping each objective to [0, 1] by the ideal and "
+            "nadir of the union of all final fronts of the map (every algorithm, variant and "
+            f"run); r = ({REF}, {REF}, {REF}) in those units, shared by all runs of the map. "
+            "An objective with a zero range is only shifted. A run with no feasible path has "
+            "S = 0. Values are comparable within a map only.", "",
+            _md(["map", "ideal (length, smoothness °, safety)", "nadir", "r in objective units",
+                 "points in union"],
+                [[n, _vec(r["ideal"]), _vec(r["nadir"]), _vec(r["ref"]), r["n_points"]]
+                 for n, r in refs.items()])]
 
-    for name in m["maps"]:
-        md += [f"## {name} (F = {m['maps'][name]['F']:g})", ""]
-        for variant in variant_list:
-            table = hv_table(rows, data, name, variant)
-            slug = f"{name}-{variant_slug(variant)}"
-            what = f"DE/{variant}" if variant else "all runs"
-            order = sorted(table, key=lambda t: -t["hv_mean"])
-            hv_md = _md(HV_HEADERS, _hv_rows_md(table))
-            md += [f"### S(M, r) and SP, {what}{paper(PAPER_TABLES.get((name, variant)))}", "",
-                   hv_md,
-                   "Order by average S(M, r): "
-                   + " > ".join(t["algorithm"] for t in order) + ".", ""]
-            (tdir / f"hv-sp-{slug}.md").write_text(hv_md)
-            _csv(tdir / f"hv-sp-{slug}.csv", HV_CSV, [[t[c] for c in HV_CSV] for t in table])
-            if figures:
-                _figure_paths(data, rows, name, variant, fdir / f"paths-{slug}.png")
-                _figure_fronts(data, rows, name, variant, fdir / f"front-{slug}.png")
-                md += [f"![paths]({'figures/'}paths-{slug}.png)", "",
-                       f"![front]({'figures/'}front-{slug}.png)", ""]
-        if REFERENCE in m["algorithms"] and len(_algorithms(data)) > 1 and variants:
-            cov = coverage_table(rows, data, name)
-            headers = ["", *[f"DE/{v}" for v in variants]]
-            best = _md(headers, [[c["pair"], *[_fmt(c[v]["best"], 3) for v in variants]]
-                                 for c in cov])
-            mean = _md(headers, [[c["pair"], *[_fmt(c[v]["mean"], 3) for v in variants]]
-                                 for c in cov])
-            md += [f"### C metric{paper(PAPER_C_TABLES.get(name))}", "",
-                   "Between the runs with maximal S(M, r) (the paper's choice):", "",
-                   best,
-                   "Mean over all pairs of runs (seed i of the first, seed j of the second; "
-                   "pairs whose second front is empty are left out):", "",
-                   mean]
-            (tdir / f"coverage-{name}.md").write_text(
-                "Best runs\n\n" + best + "\nAll pairs\n\n" + mean)
-            _csv(tdir / f"coverage-{name}.csv",
-                 ["pair", "variant", "best_runs", "mean_all_pairs", "pairs"],
-                 [[c["pair"], v, c[v]["best"], c[v]["mean"], c[v]["pairs"]]
-                  for c in cov for v in variants])
-        if figures:
-            _figure_box(data, rows, name, fdir / f"hv-box-{name}.png")
-            md += [f"![HV box plot](figures/hv-box-{name}.png)", ""]
 
-    md += ["## Definitions", "",
-           "- **S(M, r)**: hypervolume, see above; larger is better.",
-           "- **vs HMOBBPSO**: Wilcoxon rank-sum test (Mann–Whitney U, two-sided, "
-           f"α = {ALPHA}) of the algorithm's S(M, r) over all runs against HMOBBPSO's with the "
-           "same variant: **+** significantly larger (better), **−** significantly smaller, "
-           "**≈** no significant difference. NSGA-II has no DE variant; its runs are compared "
-           "with HMOBBPSO under every variant.",
-           "- **SP**: Schott's spacing (L1 nearest-neighbour distances, n − 1 in the "
-           "denominator) of the run with maximal S(M, r), on the raw objectives (length, "
-           "smoothness in degrees, safety degree) as the paper reports it; **SP_n** the same "
-           "on the objectives normalised as for S(M, r); **mean SP_n** over runs with at "
-           "least two paths. Smaller is more even; n/a for fewer than two paths.",
-           "- **C(A, B)**: the fraction of B's front weakly dominated by A's front.",
-           "- Fronts are the feasible final archives (swarms: at most 10 paths) and NSGA-II's "
-           "feasible first front (at most N paths).", "",
-           "Per-run values: `tables/runs.csv`; reference points: "
-           "`tables/reference-points.csv`.", ""]
-    path = out / "report.md"
-    path.write_text("\n".join(md), encoding="utf-8")
+def _paper(no: int | None) -> str:
+    return f" (the paper's Table {no})" if no else ""
+
+
+def _section_hv(data: StudyData, rows: list[dict[str, Any]], name: str, variant: str | None,
+                tdir: Path, fdir: Path | None) -> list[str]:
+    """The S(M, r) and SP table of one map and variant, its files and figures."""
+    table = hv_table(rows, data, name, variant)
+    slug = f"{name}-{variant_slug(variant)}"
+    what = f"DE/{variant}" if variant else "all runs"
+    order = sorted(table, key=lambda t: -t["hv_mean"])
+    hv_md = _md(HV_HEADERS, _hv_rows_md(table))
+    md = [f"### S(M, r) and SP, {what}{_paper(PAPER_TABLES.get((name, variant)))}", "",
+          hv_md, "Order by average S(M, r): " + " > ".join(t["algorithm"] for t in order)
+          + ".", ""]
+    write_atomic(tdir / f"hv-sp-{slug}.md", hv_md)
+    _csv(tdir / f"hv-sp-{slug}.csv", HV_CSV, [[t[c] for c in HV_CSV] for t in table])
+    if fdir is not None:
+        _figure_paths(data, rows, name, variant, fdir / f"paths-{slug}.png")
+        _figure_fronts(data, rows, name, variant, fdir / f"front-{slug}.png")
+        md += [f"![paths](figures/paths-{slug}.png)", "",
+               f"![front](figures/front-{slug}.png)", ""]
+    return md
+
+
+def _section_coverage(data: StudyData, rows: list[dict[str, Any]], name: str,
+                      tdir: Path) -> list[str]:
+    """The C-metric tables of one map (best runs and all pairs) and their files."""
+    variants = _variants(data)
+    cov = coverage_table(rows, data, name)
+    headers = ["", *[f"DE/{v}" for v in variants]]
+    best, mean = (_md(headers, [[c["pair"], *[_fmt(c[v][key], 3) for v in variants]]
+                                for c in cov]) for key in ("best", "mean"))
+    write_atomic(tdir / f"coverage-{name}.md", "Best runs\n\n" + best + "\nAll pairs\n\n" + mean)
+    _csv(tdir / f"coverage-{name}.csv", ["pair", "variant", "best_runs", "mean_all_pairs", "pairs"],
+         [[c["pair"], v, c[v]["best"], c[v]["mean"], c[v]["pairs"]]
+          for c in cov for v in variants])
+    return [f"### C metric{_paper(PAPER_C_TABLES.get(name))}", "",
+            "Between the runs with maximal S(M, r) (the paper's choice):", "", best,
+            "Mean over all pairs of runs (seed i of the first, seed j of the second; "
+            "pairs whose second front is empty are left out):", "", mean]
+
+
+def _section_map(data: StudyData, rows: list[dict[str, Any]], name: str, tdir: Path,
+                 fdir: Path | None) -> list[str]:
+    md = [f"## {name} (F = {data.manifest['maps'][name]['F']:g})", ""]
+    for variant in _variants(data) or [None]:
+        md += _section_hv(data, rows, name, variant, tdir, fdir)
+    if REFERENCE in data.manifest["algorithms"] and len(_algorithms(data)) > 1 \
+            and _variants(data):
+        md += _section_coverage(data, rows, name, tdir)
+    if fdir is not None:
+        _figure_box(data, rows, name, fdir / f"hv-box-{name}.png")
+        md += [f"![HV box plot](figures/hv-box-{name}.png)", ""]
+    return md
+
+
+DEFINITIONS = [
+    "## Definitions", "",
+    "- **S(M, r)**: hypervolume, see above; larger is better.",
+    "- **vs HMOBBPSO**: Wilcoxon rank-sum test (Mann–Whitney U, two-sided, "
+    f"α = {ALPHA}) of the algorithm's S(M, r) over all runs against HMOBBPSO's with the "
+    "same variant: **+** significantly larger (better), **−** significantly smaller, "
+    "**≈** no significant difference. NSGA-II has no DE variant; its runs are compared "
+    "with HMOBBPSO under every variant.",
+    "- **SP**: Schott's spacing (L1 nearest-neighbour distances, n − 1 in the "
+    "denominator) of the run with maximal S(M, r), on the raw objectives (length, "
+    "smoothness in degrees, safety degree) as the paper reports it; **SP_n** the same "
+    "on the objectives normalised as for S(M, r); **mean SP_n** over runs with at "
+    "least two paths. Smaller is more even; n/a for fewer than two paths.",
+    "- **C(A, B)**: the fraction of B's front weakly dominated by A's front.",
+    "- Fronts are the feasible final archives (swarms: at most 10 paths) and NSGA-II's "
+    "feasible first front (at most N paths).", "",
+    "Per-run values: `tables/runs.csv`; reference points: `tables/reference-points.csv`.", ""]
+
+
+def make_report(out: str | Path, figures: bool = True) -> Path:
+    """Write ``report.md``, ``tables/`` and ``figures/`` of the study in ``out``; its path.
+
+    Reads only inside ``out`` and writes only there. Run files that cannot be used are
+    listed in ``report.md`` and left out. Raises :class:`ReportError`.
+    """
+    data = load_study(out)
+    refs = reference_points(data)
+    rows = run_indicators(data, refs)
+    try:
+        tdir = real_folder(data.out, "tables")
+        fdir = real_folder(data.out, "figures") if figures else None
+    except StudyError as exc:
+        raise ReportError(str(exc)) from None
+    _write_run_tables(tdir, rows, refs)
+    md = ["# Study report", "", *_md_stored(data), *_md_design(data), *_md_timing(data, rows),
+          *_md_references(refs)]
+    for name in data.manifest["maps"]:
+        md += _section_map(data, rows, name, tdir, fdir)
+    path = data.out / "report.md"
+    write_atomic(path, "\n".join([*md, *DEFINITIONS]))
     return path
 
 
