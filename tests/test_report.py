@@ -114,21 +114,26 @@ def test_coverage_table_between_best_runs(study):
     rows = read_csv(study / "tables/runs.csv")
     F_by_file = fronts(study)
 
+    def mine(algo, variant):
+        return [r for r in rows if r["algorithm"] == algo and r["variant"] in (variant, "")]
+
     def best(algo, variant):
-        mine = [r for r in rows if r["algorithm"] == algo and r["variant"] in (variant, "")]
-        return F_by_file[max(mine, key=lambda r: (float(r["hv"]), -int(r["seed"])))["file"]]
+        return F_by_file[max(mine(algo, variant),
+                             key=lambda r: (float(r["hv"]), -int(r["seed"])))["file"]]
 
     cov = {(r["pair"], r["variant"]): r for r in read_csv(study / "tables/coverage-paper-exp1.csv")}
     assert len(cov) == 2 * 2 * 2  # (HMOBBPSO vs MOLPSO, vs NSGA-II) x both orders x variants
     for variant in ("rand/1", "rand/2"):
         H, M = best("hmobbpso", variant), best("molpso", variant)
-        row = cov[("C(HMOBBPSO, MOLPSO)", variant)]
-        if len(M) and float(row["pairs"]) > 0:
-            assert float(row["best_runs"]) == pytest.approx(Coverage(M)(H))
-        row = cov[("C(MOLPSO, HMOBBPSO)", variant)]
-        if len(H):
-            assert float(row["best_runs"]) == pytest.approx(Coverage(H)(M))
-        assert 0.0 <= float(row["mean_all_pairs"] or 0.0) <= 1.0
+        assert len(H) and len(M), "the design must give both best runs a front"
+        for a, b, A, B in (("HMOBBPSO", "MOLPSO", H, M), ("MOLPSO", "HMOBBPSO", M, H)):
+            row = cov[(f"C({a}, {b})", variant)]
+            assert float(row["best_runs"]) == pytest.approx(Coverage(B)(A))
+            firsts = [F_by_file[r["file"]] for r in mine(a.lower(), variant)]
+            seconds = [F_by_file[r["file"]] for r in mine(b.lower(), variant)]
+            pairs = [Coverage(Y)(X) for X in firsts for Y in seconds if len(Y)]
+            assert int(row["pairs"]) == len(pairs) > 0
+            assert float(row["mean_all_pairs"]) == pytest.approx(np.mean(pairs))
 
 
 def test_rank_sum_marks():

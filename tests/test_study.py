@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import io
 import json
 import os
@@ -14,7 +15,6 @@ from pathlib import Path
 import pytest
 
 from pymoo_hmobbpso import Scenario, run_study
-from pymoo_hmobbpso import optimise as optimise_mod
 from pymoo_hmobbpso.app.cli import main
 from pymoo_hmobbpso.registry import make_algorithm
 from pymoo_hmobbpso.study import (
@@ -28,6 +28,8 @@ from pymoo_hmobbpso.study import (
 )
 from pymoo_hmobbpso.study import runner as runner_mod
 from pymoo_hmobbpso.study.progress import Progress
+
+optimise_mod = importlib.import_module("pymoo_hmobbpso.optimise")
 
 TINY = dict(maps=["paper-exp1"], algorithms=["hmobbpso", "nsga2"], variants=["rand/1"],
             runs=2, n_gen=4, pop_size=12, progress=False)
@@ -67,12 +69,20 @@ def test_design_options_and_validation(tmp_path):
     assert len(specs) == 1
     specs, _, _ = plan_study(maps=["paper-exp1"], F={"paper-exp1": 0.3}, runs=1)
     assert {s.F for s in specs if s.variant} == {0.3}
-    bad = [dict(maps=["no-such-map"]), dict(algorithms=["pso"]), dict(variants=["best/1"]),
-           dict(runs=0), dict(n_gen=0), dict(pop_size=1), dict(F=0.0), dict(F=float("nan")),
-           dict(maps=[]), dict(algorithms=["hmobbpso"], variants=[]),
-           dict(maps=["paper-exp1", "paper-exp1.json"])]
-    for kw in bad:
-        with pytest.raises(StudyError):
+    same_name = Scenario.builtin("paper-exp1").to_file(tmp_path / "copy.json")  # "paper-exp1"
+    bad = [(dict(maps=["no-such-map"]), "'no-such-map' is neither a built-in scenario nor"),
+           (dict(algorithms=["pso"]), "unknown algorithm 'pso'"),
+           (dict(variants=["best/1"]), "unknown DE variant 'best/1'"),
+           (dict(runs=0), r"runs must be an integer >= 1, got 0"),
+           (dict(n_gen=0), r"n_gen must be an integer >= 1, got 0"),
+           (dict(pop_size=1), r"pop_size must be an integer >= 2, got 1"),
+           (dict(F=0.0), r"F must be a number in \(0, 2\], got 0.0"),
+           (dict(F=float("nan")), r"F must be a number in \(0, 2\], got nan"),
+           (dict(maps=[]), "no maps given"),
+           (dict(algorithms=["hmobbpso"], variants=[]), "no DE variants given for the swarms"),
+           (dict(maps=["paper-exp1", str(same_name)]), "two maps are named 'paper-exp1'")]
+    for kw, message in bad:
+        with pytest.raises(StudyError, match=message):
             plan_study(**kw)
     (tmp_path / "x.json").write_text("{")
     with pytest.raises(StudyError, match="not valid JSON"):
