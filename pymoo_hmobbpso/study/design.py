@@ -34,6 +34,8 @@ PAPER_F = {"paper-exp1": 0.5, "paper-exp2": 0.7}
 DEFAULT_F = 0.5
 #: Longest run file name in bytes (a temporary name adds about 20 to it).
 MAX_FILENAME_BYTES = 220
+#: Most runs in one study (the paper's has 780).
+MAX_RUNS = 1_000_000
 
 
 def variant_slug(variant: str | None) -> str:
@@ -143,6 +145,11 @@ def _scale_factors(names: Iterable[str], F: Any) -> dict[str, float]:
 def _expand(names: Iterable[str], algos: list[str], variants: list[str],
             factors: Mapping[str, float], runs: int, n_gen: int, pop_size: int,
             n_lines: int) -> list[RunSpec]:
+    names = list(names)
+    settings = sum(len(variants) if uses_variant(a) else 1 for a in algos)
+    if len(names) * settings * runs > MAX_RUNS:
+        raise StudyError(f"the design has {len(names) * settings * runs} runs; at most "
+                         f"{MAX_RUNS} per study")
     specs = [RunSpec(name, algo, variant, factors[name] if variant else None, seed, n_gen,
                      pop_size, n_lines)
              for name in names for algo in algos
