@@ -54,6 +54,7 @@ nav:
       - Scenario files: scenario-format.md
       - Built-in maps: maps.md
       - Python API: api.md
+      - Security: security.md
   - Method:
       - Model: model.md
       - Algorithms: algorithms.md
