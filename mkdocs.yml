@@ -55,12 +55,13 @@ nav:
       - Scenario files: scenario-format.md
       - Built-in maps: maps.md
       - Python API: api.md
-      - Security: security.md
+      - Security and limits: security.md
   - Method:
       - Model: model.md
       - Algorithms: algorithms.md
       - Indicators: indicators.md
       - Reference planners: planners.md
+      - Post-processing: postprocess.md
   - Experiments:
       - Study runner: study.md
       - Results: results.md

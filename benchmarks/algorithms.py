@@ -26,9 +26,9 @@ import time
 import warnings
 
 import numpy as np
-from pymoo.indicators.hv import HV
 from pymoo.optimize import minimize
 
+from pymoo_hmobbpso.indicators import normalised_hv
 from pymoo_hmobbpso.problem import PathPlanning
 from pymoo_hmobbpso.registry import DISPLAY_NAMES, SWARMS, VARIANTS, make_algorithm
 from pymoo_hmobbpso.scenario import Scenario
@@ -67,11 +67,9 @@ def bench_map(name: str, variant: str, seeds: int, n_gen: int, pop_size: int) ->
     fronts = [F for runs in rows.values() for F, *_ in runs if F is not None]
     union = np.vstack(fronts)
     ideal, nadir = union.min(axis=0), union.max(axis=0)
-    scale = np.where(nadir > ideal, nadir - ideal, 1.0)
-    hv = HV(ref_point=np.full(problem.n_obj, 1.1))
 
     def hypervolume(F):
-        return 0.0 if F is None else float(hv((F - ideal) / scale))
+        return 0.0 if F is None else normalised_hv(F, ideal, nadir)
 
     base = rows[("NSGA-II", "gen")]
     base_wall = sum(r[2] for r in base)

@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 from pymoo.core.indicator import Indicator
 from scipy.spatial import cKDTree
 
-__all__ = ["Spacing", "Coverage", "weakly_dominated"]
+__all__ = ["Spacing", "Coverage", "weakly_dominated", "normalised_hv"]
 
 
 def _as_front(F: ArrayLike, what: str, n_obj: int | None = None) -> np.ndarray:

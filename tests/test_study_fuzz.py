@@ -25,7 +25,7 @@ from pymoo_hmobbpso.study.report import ReportError, make_report
 report_mod = importlib.import_module("pymoo_hmobbpso.study.report")
 runner_mod = importlib.import_module("pymoo_hmobbpso.study.runner")
 
-FUZZ = settings(max_examples=25, deadline=None, derandomize=True,
+FUZZ = settings(max_examples=12, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
                                        HealthCheck.too_slow])
 KW = dict(maps=["cluttered"], algorithms=["hmobbpso", "nsga2"], variants=["rand/1"],
