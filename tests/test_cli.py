@@ -325,7 +325,7 @@ def test_progress_lines_when_not_a_terminal():
         bar(_Algo(gen))
     lines = stream.getvalue().splitlines()
     assert lines[0].startswith("HMOBBPSO on box [---") and " 0/200 gen" in lines[0]
-    assert lines[-1].count("#") == bar.width and "200/200 gen" in lines[-1]
+    assert lines[-1].count("#") == bar.bar.width and "200/200 gen" in lines[-1]
     assert "10000 evals" in lines[-1]
     assert 10 <= len(lines) <= 12  # about one line per tenth of the run
 

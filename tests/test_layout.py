@@ -74,3 +74,17 @@ def test_the_checker_sees_a_cycle(tmp_path, monkeypatch):
     (pkg / "b.py").write_text("from pymoo_hmobbpso.a import f\n")
     monkeypatch.setattr(__import__(__name__), "PACKAGE", pkg)
     assert _cycles(_graph()) == [["pymoo_hmobbpso.a", "pymoo_hmobbpso.b", "pymoo_hmobbpso.a"]]
+
+
+def test_one_progress_bar_and_one_clock():
+    """The run bar and the study bar draw with the one ProgressBar; times use the one clock."""
+    from pymoo_hmobbpso.app.progress import Progress as RunProgress
+    from pymoo_hmobbpso.progress import ProgressBar, clock
+    from pymoo_hmobbpso.study.progress import Progress as StudyProgress
+
+    assert isinstance(RunProgress(10).bar, ProgressBar)
+    assert isinstance(StudyProgress(3, 0, enabled=False).bar, ProgressBar)
+    assert [clock(s) for s in (0, 59.6, 61, 3599, 3600, 3725, -5)] == \
+        ["0:00", "1:00", "1:01", "59:59", "1:00:00", "1:02:05", "0:00"]
+    sources = [p.read_text(encoding="utf-8") for p in PACKAGE.rglob("*.py")]
+    assert sum("def clock(" in s or "def _clock(" in s for s in sources) == 1

@@ -9,12 +9,12 @@ from collections.abc import Sequence
 from typing import Any
 
 from pymoo_hmobbpso.errors import ScenarioError, StudyError
+from pymoo_hmobbpso.progress import clock as _clock
 from pymoo_hmobbpso.registry import (
     ALGORITHMS,
     VARIANTS,
 )
 from pymoo_hmobbpso.study.design import DEFAULT_MAPS
-from pymoo_hmobbpso.study.progress import _clock
 from pymoo_hmobbpso.study.runner import StudyInterrupted, default_jobs, run_study
 
 

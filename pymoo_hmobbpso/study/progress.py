@@ -1,78 +1,59 @@
-"""A one-line progress bar with an ETA for a study's runs."""
+"""The progress bar of a study: runs done out of all, failures, elapsed time and an ETA."""
 
 from __future__ import annotations
 
-import sys
-import time
 from typing import TextIO
 
+from pymoo_hmobbpso.progress import ProgressBar, clock
 
-def _clock(seconds: float) -> str:
-    s = int(round(max(0.0, seconds)))
-    h, rem = divmod(s, 3600)
-    return f"{h}:{rem // 60:02d}:{rem % 60:02d}" if h else f"{rem // 60}:{rem % 60:02d}"
+__all__ = ["Progress"]
 
 
 class Progress:
-    """A one-line progress bar with an ETA on a stream (stderr by default).
-
-    On a terminal the line is redrawn in place; otherwise a line is printed every 5 %.
-    The ETA extrapolates the rate of the runs finished in this session.
+    """A study's one-line progress bar on a stream (stderr by default): a line every 5 %
+    when not a terminal. The ETA extrapolates the rate of the runs finished in this session.
     """
 
     def __init__(self, total: int, already_done: int, stream: TextIO | None = None,
                  enabled: bool = True, width: int = 24) -> None:
         self.total, self.base = total, already_done
-        self.stream = sys.stderr if stream is None else stream
         self.enabled = enabled and total > 0
-        self.width = width
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        self.t0 = time.perf_counter()
+        self.bar = ProgressBar(total, label="study", stream=stream, width=width, steps=20,
+                               empty=".", clear_line=True, min_interval=0.2)
         self.new = self.failed = 0
-        self._last_draw = 0.0
-        self._last_step = -1
         self.draw(force=True)
 
+    @property
+    def done(self) -> int:
+        return self.base + self.new + self.failed
+
     def line(self) -> str:
-        done = self.base + self.new + self.failed
-        frac = done / self.total if self.total else 1.0
-        fill = int(round(frac * self.width))
-        elapsed = time.perf_counter() - self.t0
+        """The bar's text now."""
+        return self.bar.text(self.done, self._tail())
+
+    def _tail(self) -> str:
+        done, elapsed = self.done, self.bar.elapsed
         left = self.total - done
         if self.new + self.failed and left:
-            eta = _clock(elapsed / (self.new + self.failed) * left)
+            eta = clock(elapsed / (self.new + self.failed) * left)
         else:
             eta = "0:00" if not left else "?"
         failed = f"  {self.failed} failed" if self.failed else ""
-        return (f"study [{'#' * fill}{'.' * (self.width - fill)}] {done}/{self.total} "
-                f"{100 * frac:3.0f}%{failed}  elapsed {_clock(elapsed)}  ETA {eta}")
+        frac = done / self.total if self.total else 1.0
+        return (f" {done}/{self.total} {100 * frac:3.0f}%{failed}  elapsed {clock(elapsed)}  "
+                f"ETA {eta}")
 
     def draw(self, force: bool = False) -> None:
-        if not self.enabled:
-            return
-        now = time.perf_counter()
-        if self.tty:
-            if force or now - self._last_draw > 0.2:
-                self.stream.write("\r" + self.line() + "\x1b[K")
-                self.stream.flush()
-                self._last_draw = now
-        else:
-            done = self.base + self.new + self.failed
-            step = int(20 * done / self.total)
-            if force or step != self._last_step:
-                self.stream.write(self.line() + "\n")
-                self.stream.flush()
-                self._last_step = step
+        if self.enabled:
+            self.bar.show(self.done, self._tail(), force=force)
 
     def update(self, ok: bool) -> None:
         if ok:
             self.new += 1
         else:
             self.failed += 1
-        self.draw(force=self.base + self.new + self.failed == self.total)
+        self.draw()
 
     def close(self) -> None:
-        if self.enabled and self.tty:
-            self.stream.write("\n")
-            self.stream.flush()
-
+        if self.enabled:
+            self.bar.close()

@@ -33,9 +33,9 @@ import numpy as np
 from pymoo_hmobbpso.errors import ReportError, StudyError
 from pymoo_hmobbpso.indicators import Coverage, Spacing, normalised_hv
 from pymoo_hmobbpso.problem import OBJECTIVES
+from pymoo_hmobbpso.progress import clock as _clock
 from pymoo_hmobbpso.registry import ALGORITHMS, DISPLAY_NAMES, VARIANTS
 from pymoo_hmobbpso.study.design import RunSpec, problem_of, variant_slug
-from pymoo_hmobbpso.study.progress import _clock
 from pymoo_hmobbpso.study.store import inside, load_manifest, load_run, real_folder, write_atomic
 
 __all__ = ["make_report", "load_study", "reference_points", "run_indicators", "hv_table",
