@@ -46,6 +46,14 @@ def test_strict_build(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "site" / "index.html").is_file()
     assert (tmp_path / "site" / "cli" / "index.html").is_file()
+    # the site renders offline: MathJax comes with it, no page loads a script from elsewhere
+    assert (tmp_path / "site" / "javascripts" / "vendor" / "mathjax" / "tex-svg.js").is_file()
+    for page in (tmp_path / "site").rglob("*.html"):
+        html = page.read_text(encoding="utf-8")
+        loaded = re.findall(r'<script[^>]+src="([^"]+)"', html) + \
+            re.findall(r'<link[^>]+rel="(?:stylesheet|preconnect)"[^>]+href="([^"]+)"', html)
+        remote = [s for s in loaded if s.startswith(("http:", "https:", "//"))]
+        assert not remote, f"{page.relative_to(tmp_path)} loads {remote}"
 
 
 def test_nav_lists_every_page():
@@ -80,6 +88,10 @@ API_MODULES = [
     "pymoo_hmobbpso.plotting",
     "pymoo_hmobbpso.app.gui",
     "pymoo_hmobbpso.app.cli",
+    "pymoo_hmobbpso.app.output",
+    "pymoo_hmobbpso.app.progress",
+    "pymoo_hmobbpso.app.arguments",
+    "pymoo_hmobbpso.app.commands",
     "pymoo_hmobbpso.swarm.engine",
     "pymoo_hmobbpso.swarm.updates",
     "pymoo_hmobbpso.swarm.repair",
