@@ -236,6 +236,8 @@ def main():
     ap.add_argument("--n-eval", type=int, default=10000)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--names", nargs="+")
+    ap.add_argument("--algos", nargs="+", choices=ALGOS_MAPS)
+    ap.add_argument("--seed-start", type=int, default=1)
     ap.add_argument("--json", type=Path)
     ap.add_argument("--log", type=Path, help="append every run here as it ends (JSON lines)")
     ap.add_argument("--from-log", action="store_true", help="summarise --log, run nothing")
@@ -249,14 +251,17 @@ def main():
         algos = ALGOS_SHORT
     else:
         names, algos = args.names or list(PYMOO_PROBLEMS), ALGOS_SHORT
+    algos = args.algos or algos
     # interleaved seed by seed, so that load on the machine hits every algorithm alike
-    tasks = [(args.part, n, a, s, args.n_eval) for s in range(1, args.seeds + 1)
+    seeds = range(args.seed_start, args.seed_start + args.seeds)
+    tasks = [(args.part, n, a, s, args.n_eval) for s in seeds
              for n in names for a in algos]
     t0 = time.perf_counter()
     if args.from_log:
         runs = [json.loads(line) for line in args.log.read_text().splitlines() if line]
+        runs = list({(r["kind"], r["name"], r["algo"], r["seed"]): r for r in runs}.values())
         runs = [r for r in runs if r["kind"] == args.part and r["name"] in names
-                and r["seed"] <= args.seeds]
+                and r["seed"] < args.seed_start + args.seeds]
     else:
         runs = []
         with ProcessPoolExecutor(max(args.jobs, 1)) as ex:

@@ -20,6 +20,7 @@ _EXPORTS = {
     "MOCPSO": "swarm",
     "MOLPSO": "swarm",
     "MOLTPSO": "swarm",
+    "HMOBBPSO2": "swarm",
     "optimise": "optimise",
     "Front": "optimise",
     "Spacing": "indicators",

@@ -1,7 +1,8 @@
 """The one registry of algorithms by name, used by the study, the command line and the window.
 
 The swarms come from :mod:`pymoo_hmobbpso.swarm` and are imported only when one is built;
-``nsga2`` is pymoo's NSGA-II, a drop-in peer that takes no DE variant.
+``hmobbpso2`` is this package's improved swarm (:class:`~pymoo_hmobbpso.HMOBBPSO2`, beyond
+the paper) and ``nsga2`` pymoo's NSGA-II; neither takes a DE variant.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ VARIANTS = tuple(_REPAIR_VARIANTS)
 SWARMS = {"hmobbpso": "HMOBBPSO", "mocpso": "MOCPSO", "molpso": "MOLPSO", "moltpso": "MOLTPSO"}
 
 #: Registry name -> name used in tables and figures.
-DISPLAY_NAMES = {**SWARMS, "nsga2": "NSGA-II"}
+DISPLAY_NAMES = {**SWARMS, "hmobbpso2": "HMOBBPSO2", "nsga2": "NSGA-II"}
 
 
 def _swarm(class_name: str) -> Callable[..., Algorithm]:
@@ -47,13 +48,21 @@ def _nsga2(variant: str | None, F: float, pop_size: int) -> Algorithm:
     return NSGA2(pop_size=pop_size)
 
 
+def _hmobbpso2(variant: str | None, F: float, pop_size: int) -> Algorithm:
+    """pymoo_hmobbpso.swarm.HMOBBPSO2(pop_size) with its defaults."""
+    from pymoo_hmobbpso.swarm.hmobbpso2 import HMOBBPSO2
+    return HMOBBPSO2(pop_size=pop_size)
+
+
 _FACTORIES: dict[str, Callable[..., Algorithm]] = {
     **{name: _swarm(cls) for name, cls in SWARMS.items()},
+    "hmobbpso2": _hmobbpso2,
     "nsga2": _nsga2,
 }
 
-#: All registry names, in the order of the paper's tables (NSGA-II last).
-ALGORITHMS = ("hmobbpso", "molpso", "moltpso", "mocpso", "nsga2")
+#: All registry names: the paper's four swarms in the order of its tables, then this
+#: package's HMOBBPSO2, then NSGA-II.
+ALGORITHMS = ("hmobbpso", "molpso", "moltpso", "mocpso", "hmobbpso2", "nsga2")
 
 
 def check_algorithm(name: object) -> str:
@@ -67,7 +76,8 @@ def check_variant(variant: object) -> str:
 
 
 def uses_variant(name: str) -> bool:
-    """True when the algorithm takes a DE variant and F (the swarms), False for NSGA-II."""
+    """True when the algorithm takes a DE variant and F (the paper's swarms); False for
+    HMOBBPSO2 and NSGA-II."""
     return check_algorithm(name) in SWARMS
 
 
@@ -81,8 +91,9 @@ def make_algorithm(name: str, variant: str | None = None, F: float = 0.5,
                    pop_size: int = 50) -> Algorithm:
     """A fresh algorithm by registry name.
 
-    ``variant`` and ``F`` (the DE scale factor) apply to the swarms; ``variant=None`` keeps
-    the swarm's default. NSGA-II takes neither and raises an error if given a variant.
+    ``variant`` and ``F`` (the DE scale factor) apply to the paper's swarms; ``variant=None``
+    keeps the swarm's default. HMOBBPSO2 and NSGA-II take neither and raise an error if
+    given a variant.
     """
     key = check_algorithm(name)
     pop_size = check_int(pop_size, "pop_size", 2)

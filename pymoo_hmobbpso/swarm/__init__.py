@@ -1,6 +1,7 @@
 """The swarms: one engine, the four public algorithms, their operators.
 
-The paper's method and its baselines (section IV, Table 1) as pymoo algorithms. The names are
+The paper's method and its baselines (section IV, Table 1) as pymoo algorithms, and
+HMOBBPSO2, this package's improved swarm beyond the paper. The names are
 imported on first use, so a module that needs one operator (the registry reads the DE
 variants) does not load pymoo's whole algorithm machinery.
 """
@@ -11,7 +12,8 @@ from pymoo_hmobbpso.lazy import lazy_exports
 
 _EXPORTS = {
     "HMOBBPSO": "algorithms", "MOCPSO": "algorithms", "MOLPSO": "algorithms",
-    "MOLTPSO": "algorithms", "MultiObjectiveSwarm": "engine",
+    "MOLTPSO": "algorithms", "HMOBBPSO2": "hmobbpso2", "PathSampling": "pathmoves",
+    "MultiObjectiveSwarm": "engine",
     "NoFeasibleSolutionWarning": "engine", "FeasibleArchive": "archives",
     "InfeasibleArchive": "archives", "DERepair": "repair", "PositionUpdate": "updates",
     "BareBonesUpdate": "updates", "ConstrictionUpdate": "updates",

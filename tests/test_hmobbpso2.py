@@ -1,0 +1,184 @@
+"""HMOBBPSO2, the package's improved swarm: reproducible, exact evaluation budget, generic."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+from pymoo.core.problem import Problem
+from pymoo.optimize import minimize
+from pymoo.problems import get_problem
+
+from pymoo_hmobbpso import HMOBBPSO2, PathPlanning, Scenario
+from pymoo_hmobbpso.errors import HMOBBPSOError
+from pymoo_hmobbpso.registry import make_algorithm, uses_variant
+from pymoo_hmobbpso.swarm.domination import dominates, non_dominated
+from pymoo_hmobbpso.swarm.engine import NoFeasibleSolutionWarning
+from pymoo_hmobbpso.swarm.pathmoves import (
+    PathSampling,
+    path_moves,
+    pull,
+    random_paths,
+    shortcut,
+)
+
+
+@pytest.fixture(scope="module")
+def exp1():
+    return PathPlanning(Scenario.builtin("paper-exp1"))
+
+
+def _run(problem, n_eval=1500, seed=3, **kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return minimize(problem, HMOBBPSO2(**kwargs), ("n_eval", n_eval), seed=seed)
+
+
+def test_seeded_runs_are_identical_and_seeds_differ(exp1):
+    a, b, c = _run(exp1), _run(exp1), _run(exp1, seed=4)
+    assert np.array_equal(a.X, b.X) and np.array_equal(a.F, b.F)
+    assert not (a.X.shape == c.X.shape and np.array_equal(a.X, c.X))
+
+
+@pytest.mark.parametrize("n_eval", [37, 1234, 2000])
+def test_n_eval_termination_counts_every_evaluation_exactly(exp1, n_eval):
+    res = _run(exp1, n_eval=n_eval, repair="greedy")
+    algo = res.algorithm
+    assert algo.evaluator.n_eval == n_eval
+    assert sum(algo.counts.values()) == n_eval
+    if n_eval >= 1234:
+        assert algo.counts["local"] > 0 and algo.counts["repair"] > 0
+
+
+def test_n_gen_termination_also_works(exp1):
+    res = minimize(exp1, HMOBBPSO2(pop_size=20, init_samples=1.0), ("n_gen", 5), seed=1)
+    # 20 initial + 4 generations of 20 particles and (once a path is feasible) 4 path moves
+    counts = res.algorithm.counts
+    assert counts["swarm"] == 20 + 4 * 20 and counts["local"] in (0, 4, 8, 12, 16)
+    assert res.algorithm.evaluator.n_eval == sum(counts.values())
+
+
+def test_result_is_feasible_non_dominated_and_collision_free(exp1):
+    res = _run(exp1, n_eval=3000)
+    assert res.X is not None and len(res.X) > 10
+    assert np.all(res.CV <= 0)
+    assert non_dominated(res.F).all()
+    cv, _ = exp1.collisions_and_clearance(res.X)
+    assert np.all(cv == 0)
+    assert res.opt.get("crowding").shape == (len(res.X),)
+
+
+@pytest.mark.parametrize("name", ["zdt1", "srn"])
+def test_generic_pymoo_problems(name):
+    problem = get_problem(name)
+    res = _run(problem, n_eval=3000, seed=1)
+    assert res.algorithm.evaluator.n_eval == 3000
+    assert res.algorithm.counts["local"] == 0  # no path moves off PathPlanning
+    assert res.X is not None and len(res.F) > 5
+    assert np.all(res.CV <= 0) and non_dominated(res.F).all()
+    assert np.all(res.X >= problem.xl) and np.all(res.X <= problem.xu)
+
+
+class Walled(Problem):
+    def __init__(self):
+        super().__init__(n_var=2, n_obj=2, n_ieq_constr=1, xl=0.0, xu=1.0)
+
+    def _evaluate(self, x, out, *args, **kwargs):
+        out["F"] = x.copy()
+        out["G"] = 1.0 + x[:, :1]
+
+
+def test_no_feasible_solution_warns_and_returns_none():
+    with pytest.warns(NoFeasibleSolutionWarning, match="no collision-free"):
+        res = minimize(Walled(), HMOBBPSO2(pop_size=10), ("n_eval", 300), seed=1)
+    assert res.X is None and len(res.algorithm.infeasible_archive) > 0
+
+
+def test_path_moves_never_make_a_feasible_member_infeasible_or_dominated(exp1):
+    res = _run(exp1, n_eval=1500, local_moves=0)
+    algo = res.algorithm
+    before = algo._feasible
+    old_F = before.F.copy()
+    algo.archive_size = 10_000  # no crowding truncation: only domination may remove
+    algo._budget = np.inf
+    rng = np.random.default_rng(0)
+    X, origin = path_moves(before.X, 400, algo.xl, algo.xu, rng, splice=0.3)
+    cand = algo._evaluate(X, "local")
+    algo._update_archives(cand)
+    after = algo._feasible
+    assert np.all(after.cv <= 0)
+    for f in old_F:
+        kept = np.any(np.all(after.F == f, axis=1))
+        beaten = np.any(dominates(after.F, f))
+        assert kept or beaten
+    # shortcuts and pulls shorten: a candidate never beats its origin's length by growing
+    base = before.X[origin]
+    assert origin.min() >= 0 and origin.max() < len(before.X)
+    assert X.shape == base.shape
+
+
+def test_shortcut_and_pull_never_lengthen_a_path(exp1):
+    rng = np.random.default_rng(1)
+    X = random_paths(exp1, 200, rng)
+    i = rng.integers(0, exp1.n_lines, size=200)
+    j = np.minimum(i + 2 + rng.integers(0, exp1.n_lines, size=200), exp1.n_lines + 1)
+    assert np.all(exp1.length(shortcut(X, i, j)) <= exp1.length(X) + 1e-9)
+    lo = rng.integers(1, exp1.n_lines + 1, size=200)
+    t = rng.random(200)
+    assert np.all(exp1.length(pull(X, t, lo, lo)) <= exp1.length(X) + 1e-9)
+
+
+def test_path_sampling_is_smooth_paths_on_maps_and_uniform_elsewhere(exp1):
+    rng = np.random.default_rng(2)
+    X = PathSampling().do(exp1, 100, random_state=rng).get("X")
+    assert X.shape == (100, exp1.n_lines)
+    assert np.all(X >= exp1.xl) and np.all(X <= exp1.xu)
+    U = PathSampling().do(get_problem("zdt1"), 50, random_state=rng).get("X")
+    assert U.shape == (50, 30) and U.min() >= 0 and U.max() <= 1
+
+
+def test_planner_seeding_puts_the_exact_extremes_in_the_front(exp1):
+    from pymoo_hmobbpso.planners import shortest_encoded_path
+
+    res = _run(exp1, n_eval=600, sampling="planner")
+    assert res.F[:, 0].min() <= shortest_encoded_path(exp1).length + 1e-9
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"pop_size": 0}, "pop_size must be an integer >= 1"),
+    ({"archive_size": 1.5}, "archive_size must be an integer"),
+    ({"leader": "best"}, "unknown leader 'best'"),
+    ({"repair": "magic"}, "unknown repair 'magic'"),
+    ({"local_moves": -1}, "local_moves"),
+    ({"init_samples": 0.5}, "init_samples must be a number in"),
+    ({"p_gauss": 2}, "p_gauss must be a number in"),
+    ({"F": 0}, "F \\(the DE scale factor\\) must be a number in"),
+    ({"stagnation": 0}, "stagnation must be an integer >= 1"),
+    ({"splice": -0.1}, "splice must be a number in"),
+    ({"sampling": "grid"}, "sampling must be"),
+    ({"local_source": "x"}, "unknown local_source"),
+])
+def test_bad_arguments_give_clear_errors(kwargs, match):
+    with pytest.raises(HMOBBPSOError, match=match):
+        HMOBBPSO2(**kwargs)
+
+
+def test_unbounded_problem_is_refused():
+    class Free(Problem):
+        def __init__(self):
+            super().__init__(n_var=2, n_obj=2)
+
+        def _evaluate(self, x, out, *args, **kwargs):
+            out["F"] = x
+
+    with pytest.raises(HMOBBPSOError, match="finite bounds"):
+        minimize(Free(), HMOBBPSO2(), ("n_eval", 100), seed=1)
+
+
+def test_registry_builds_it_and_it_takes_no_variant():
+    algo = make_algorithm("HMOBBPSO2", pop_size=30)
+    assert isinstance(algo, HMOBBPSO2) and algo.pop_size == 30
+    assert not uses_variant("hmobbpso2")
+    with pytest.raises(HMOBBPSOError, match="takes no DE variant"):
+        make_algorithm("hmobbpso2", variant="rand/1")
