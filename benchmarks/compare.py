@@ -16,7 +16,8 @@ Parts (``--part``):
 - ``pymoo``: the 16 pymoo problems whose Pareto front pymoo 0.6.2 computes offline,
   median IGD of the feasible final set (a run with none counts as infinite).
 
-    python benchmarks/compare.py --part maps --seeds 30 --jobs 2 --json benchmarks/results/compare-maps.json
+    python benchmarks/compare.py --part maps --seeds 30 --jobs 2 \
+        --log benchmarks/results/compare-maps.jsonl --json benchmarks/results/compare-maps.json
     python benchmarks/compare.py --part heldout --seeds 10 --jobs 2
     python benchmarks/compare.py --part pymoo --seeds 10 --jobs 2
 """
@@ -40,6 +41,7 @@ from benchmarks.reference import (  # noqa: E402
     Reference,
     feasible_front,
     length_gap,
+    pareto,
     planner_points,
 )
 
@@ -133,20 +135,20 @@ def _p(a, b) -> float:
     return float(ranksums(a, b).pvalue)
 
 
+def _planner_reference(name, problem) -> Reference:
+    """A held-out map's provisional reference: the planners' paths (runs are added later)."""
+    ref = Reference.__new__(Reference)
+    ref.name, ref.exact = name, False
+    ref.F = pareto(planner_points(problem))
+    return ref
+
+
 def summarise_maps(runs, kind):
     names = sorted({r["name"] for r in runs}, key=lambda n: (n not in MAPS, n))
     rows = []
     for name in names:
         problem = _problem(kind, name)
-        ref = Reference(name, problem) if kind == "maps" else None
-        if ref is None:
-            from benchmarks.reference import pareto
-
-            class _R(Reference):
-                def __init__(self):
-                    self.name, self.exact = name, False
-                    self.F = pareto(planner_points(problem))
-            ref = _R()
+        ref = Reference(name, problem) if kind == "maps" else _planner_reference(name, problem)
         these = [r for r in runs if r["name"] == name]
         for r in these:
             ref.add(np.asarray(r["F"]).reshape(-1, 3))

@@ -18,8 +18,8 @@ from pymoo_hmobbpso.swarm.repair import VARIANTS as _REPAIR_VARIANTS
 from pymoo_hmobbpso.swarm.repair import check_scale_factor
 from pymoo_hmobbpso.swarm.repair import check_variant as _check_variant
 
-__all__ = ["ALGORITHMS", "SWARMS", "VARIANTS", "DISPLAY_NAMES", "make_algorithm",
-           "uses_variant", "check_algorithm", "check_variant", "display_name"]
+__all__ = ["ALGORITHMS", "PAPER_ALGORITHMS", "SWARMS", "VARIANTS", "DISPLAY_NAMES",
+           "make_algorithm", "uses_variant", "check_algorithm", "check_variant", "display_name"]
 
 #: The DE mutation operators of the swarms (paper, section IV.D), from the repair itself.
 VARIANTS = tuple(_REPAIR_VARIANTS)
@@ -63,6 +63,9 @@ _FACTORIES: dict[str, Callable[..., Algorithm]] = {
 #: All registry names: the paper's four swarms in the order of its tables, then this
 #: package's HMOBBPSO2, then NSGA-II.
 ALGORITHMS = ("hmobbpso", "molpso", "moltpso", "mocpso", "hmobbpso2", "nsga2")
+
+#: The paper's design (the study's default): its four swarms and the NSGA-II peer.
+PAPER_ALGORITHMS = tuple(a for a in ALGORITHMS if a != "hmobbpso2")
 
 
 def check_algorithm(name: object) -> str:

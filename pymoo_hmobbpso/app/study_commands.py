@@ -12,6 +12,7 @@ from pymoo_hmobbpso.errors import ScenarioError, StudyError
 from pymoo_hmobbpso.progress import clock as _clock
 from pymoo_hmobbpso.registry import (
     ALGORITHMS,
+    PAPER_ALGORITHMS,
     VARIANTS,
 )
 from pymoo_hmobbpso.study.design import DEFAULT_MAPS
@@ -30,8 +31,9 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--maps", nargs="+", default=list(DEFAULT_MAPS), metavar="MAP",
                    help="built-in map names or scenario files, comma or space separated "
                         f"(default: {','.join(DEFAULT_MAPS)})")
-    p.add_argument("--algorithms", nargs="+", default=list(ALGORITHMS), metavar="NAME",
-                   help=f"of {','.join(ALGORITHMS)} (default: all)")
+    p.add_argument("--algorithms", nargs="+", default=list(PAPER_ALGORITHMS),
+                   metavar="NAME", help=f"of {','.join(ALGORITHMS)} "
+                   f"(default: the paper's {','.join(PAPER_ALGORITHMS)})")
     p.add_argument("--variants", nargs="+", default=list(VARIANTS), metavar="VARIANT",
                    help=f"DE variants of the swarms, of {','.join(VARIANTS)} (default: all)")
     p.add_argument("--runs", type=int, default=30, help="seeds 1..RUNS (default: 30)")

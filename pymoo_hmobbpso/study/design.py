@@ -12,7 +12,7 @@ from typing import Any
 from pymoo_hmobbpso.checks import check_float, check_int
 from pymoo_hmobbpso.errors import ScenarioError, StudyError
 from pymoo_hmobbpso.registry import (
-    ALGORITHMS,
+    PAPER_ALGORITHMS,
     VARIANTS,
     check_algorithm,
     check_variant,
@@ -176,7 +176,7 @@ def _manifest(scenarios: Mapping[str, Scenario], factors: Mapping[str, float],
 
 
 def plan_study(maps: str | Iterable[str] = DEFAULT_MAPS,
-               algorithms: str | Iterable[str] = ALGORITHMS,
+               algorithms: str | Iterable[str] = PAPER_ALGORITHMS,
                variants: str | Iterable[str] = VARIANTS, runs: int = 30, n_gen: int = 200,
                pop_size: int = 50, F: float | Mapping[str, float] | None = None,
                n_lines: int = 8) -> tuple[list[RunSpec], dict[str, Scenario], dict[str, Any]]:

@@ -22,7 +22,7 @@ from pymoo_hmobbpso.checks import check_int, writable_folder
 from pymoo_hmobbpso.errors import CorruptRunFile, StudyError
 from pymoo_hmobbpso.optimise import optimise
 from pymoo_hmobbpso.registry import (
-    ALGORITHMS,
+    PAPER_ALGORITHMS,
     VARIANTS,
 )
 from pymoo_hmobbpso.scenario import Scenario
@@ -363,7 +363,7 @@ def _session(summary: StudySummary, started: str) -> dict[str, Any]:
 
 
 def run_study(out: str | Path = "study-out", maps: str | Iterable[str] = DEFAULT_MAPS,
-              algorithms: str | Iterable[str] = ALGORITHMS,
+              algorithms: str | Iterable[str] = PAPER_ALGORITHMS,
               variants: str | Iterable[str] = VARIANTS, runs: int = 30, n_gen: int = 200,
               pop_size: int = 50, F: float | Mapping[str, float] | None = None,
               jobs: int | None = None, scheduler: Any = None, progress: bool = True,

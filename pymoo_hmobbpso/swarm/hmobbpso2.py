@@ -148,8 +148,9 @@ class HMOBBPSO2(Algorithm):
         Solutions sampled for the initial swarm, as a multiple of ``pop_size`` (default 10):
         N from ``sampling`` (so planner seeding gives the same seeds as to any other
         algorithm of swarm size N), the rest from ``PathSampling`` (or ``sampling`` itself
-        when it is not the planner's). All are evaluated and offered to the archives and the best N (feasible
-        by non-dominated rank, then the least infeasible) start the swarm.
+        when it is not the planner's). All are evaluated and offered to the archives, and
+        the best N (feasible by non-dominated rank, then the least infeasible) start the
+        swarm.
     local_moves
         Path-aware local moves per generation on a ``PathPlanning`` (shortcuts and string
         pulling of feasible archive members, evaluated with the swarm and offered to the
