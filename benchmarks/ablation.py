@@ -103,6 +103,44 @@ def run_one(task):
             "n_eval": int(res.algorithm.evaluator.n_eval), "F": F.tolist()}
 
 
+def repair_stats(name: str, seed: int, n_eval: int = 10000) -> dict:
+    """What the paper's DE repair does in one HMOBBPSO run: mutants, feasible mutants,
+    mutants better than the particle they replace (lower cv), generations before it can act."""
+    from pymoo.optimize import minimize
+
+    from pymoo_hmobbpso.problem import PathPlanning
+    from pymoo_hmobbpso.scenario import Scenario
+    from pymoo_hmobbpso.swarm.algorithms import HMOBBPSO
+
+    algo = HMOBBPSO()
+    stats = {"mutants": 0, "feasible": 0, "lower_cv": 0, "first_gen": None}
+    inner = algo.mutate_infeasible
+
+    def counted():
+        before = algo._swarm.cv.copy()
+        inner()
+        if algo.n_mutated:
+            changed = np.any(algo._swarm.X != algo._swarm_prev_X, axis=1)
+            stats["mutants"] += int(changed.sum())
+            stats["feasible"] += int((algo._swarm.cv[changed] <= 0).sum())
+            stats["lower_cv"] += int((algo._swarm.cv[changed] < before[changed]).sum())
+            if stats["first_gen"] is None:
+                stats["first_gen"] = int(algo.n_gen)
+
+    def snapshot_then_count():
+        algo._swarm_prev_X = algo._swarm.X.copy()
+        counted()
+
+    algo.mutate_infeasible = snapshot_then_count
+    problem = PathPlanning(Scenario.builtin(name))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        minimize(problem, algo, ("n_eval", n_eval), seed=seed, copy_algorithm=False)
+    stats["n_eval"] = int(algo.evaluator.n_eval)
+    stats["n_gen"] = int(algo.n_gen)
+    return stats
+
+
 def summarise(runs, maps, rows):
     refs = {m: Reference(m) for m in maps}
     for r in runs:
@@ -155,7 +193,22 @@ def main():
     ap.add_argument("--json", type=Path)
     ap.add_argument("--log", type=Path, help="append every run here as it ends (JSON lines)")
     ap.add_argument("--from-log", action="store_true", help="summarise --log, run nothing")
+    ap.add_argument("--repair-stats", action="store_true",
+                    help="only count what the paper's DE repair does, per map")
     args = ap.parse_args()
+    if args.repair_stats:
+        print("| map | mutants | feasible mutants | mutants with lower cv | first generation it "
+              "acts | generations |")
+        print("|---|---|---|---|---|---|")
+        for m in args.maps:
+            st = [repair_stats(m, s, args.n_eval)
+                  for s in range(args.seed_start, args.seed_start + args.seeds)]
+            mut = sum(x["mutants"] for x in st)
+            print(f"| {m} | {mut} | {100 * sum(x['feasible'] for x in st) / max(mut, 1):.1f} % "
+                  f"| {100 * sum(x['lower_cv'] for x in st) / max(mut, 1):.1f} % "
+                  f"| {np.median([x['first_gen'] or np.nan for x in st]):.0f} "
+                  f"| {np.median([x['n_gen'] for x in st]):.0f} |")
+        return
     seeds = range(args.seed_start, args.seed_start + args.seeds)
     tasks = [(m, row, s, args.n_eval) for s in seeds
              for m in args.maps for row in args.rows]
