@@ -70,16 +70,17 @@ def make(algo: str):
 
 
 class _Timed:
-    """Wraps a problem's ``_evaluate`` to add up the time spent in it."""
+    """Wraps a problem's ``_evaluate`` to add up the time spent in it (wall and CPU)."""
 
     def __init__(self, problem):
-        self.seconds = 0.0
+        self.seconds = self.cpu = 0.0
         inner = problem._evaluate
 
         def timed(x, out, *args, **kwargs):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             inner(x, out, *args, **kwargs)
             self.seconds += time.perf_counter() - t
+            self.cpu += time.process_time() - c
 
         problem._evaluate = timed
 
@@ -113,7 +114,8 @@ def run_one(task):
         res = minimize(problem, algorithm, ("n_eval", n_eval), seed=seed)
     wall, cpu = time.perf_counter() - t, time.process_time() - c
     out = {"kind": kind, "name": name, "algo": algo, "seed": seed, "wall": wall, "cpu": cpu,
-           "kernel": timer.seconds, "n_eval": int(res.algorithm.evaluator.n_eval)}
+           "kernel": timer.seconds, "kernel_cpu": timer.cpu,
+           "n_eval": int(res.algorithm.evaluator.n_eval)}
     if kind == "pymoo":
         from pymoo.indicators.igd import IGD
 
@@ -231,9 +233,24 @@ def print_pymoo(rows):
               f"{r['feasible_hmobbpso2']}/{r['n']} | {r['wall_ratio']:.2f} |")
 
 
+def timing(names, seeds, n_eval):
+    """CPU seconds per run (one process, interleaved) and the share inside the evaluations."""
+    print("| map | algorithm | CPU s/run | CPU s in the evaluations | ratio | CPU / NSGA-II's |")
+    print("|---|---|---|---|---|---|")
+    for name in names:
+        res = {a: [run_one(("maps", name, a, s, n_eval)) for s in range(1, seeds + 1)]
+               for a in ("nsga2", "hmobbpso", "hmobbpso2")}
+        base = np.median([r["cpu"] for r in res["nsga2"]])
+        for a, rs in res.items():
+            cpu = np.median([r["cpu"] for r in rs])
+            k = np.median([r["kernel_cpu"] for r in rs])
+            print(f"| {name} | {LABELS[a]} | {cpu:.3f} | {k:.3f} | {cpu / k:.1f} "
+                  f"| {cpu / base:.2f} |", flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--part", choices=("maps", "heldout", "pymoo"), default="maps")
+    ap.add_argument("--part", choices=("maps", "heldout", "pymoo", "timing"), default="maps")
     ap.add_argument("--seeds", type=int, default=30)
     ap.add_argument("--n-eval", type=int, default=10000)
     ap.add_argument("--jobs", type=int, default=1)
@@ -244,6 +261,9 @@ def main():
     ap.add_argument("--log", type=Path, help="append every run here as it ends (JSON lines)")
     ap.add_argument("--from-log", action="store_true", help="summarise --log, run nothing")
     args = ap.parse_args()
+    if args.part == "timing":
+        timing(args.names or list(MAPS), args.seeds, args.n_eval)
+        return
     if args.part == "maps":
         names, algos = args.names or list(MAPS) + ["walled-off"], ALGOS_MAPS
     elif args.part == "heldout":
