@@ -231,7 +231,7 @@ def main():
           f"{table[0]['reference'] if table else '-'}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({"table": table, "runs": runs}))
+        args.json.write_text(json.dumps({"table": table}, indent=1))
 
 
 if __name__ == "__main__":
