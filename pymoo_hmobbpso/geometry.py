@@ -6,18 +6,31 @@ waypoint arrays of shape ``(N, M, 2)`` (N polylines of M points, M - 1 segments)
 
 One compiled pass (numba, cached on disk) gives, per path, the collision degree (the
 number of (segment, obstacle) pairs that touch or cross) and the minimum distance from
-the path to any obstacle. A bounding-box lower bound prunes almost every exact
-segment-polygon distance once a path's current minimum is known; measured against
-shapely 2 in ``benchmarks/evaluate.py``.
+the path to any obstacle. Two kernels compute the same numbers:
+
+- the *scan* kernel visits every convex part; a bounding-box lower bound prunes almost
+  every exact segment-polygon distance once a path's current minimum is known. It is the
+  fastest on small maps (the built-in ones).
+- the *index* kernel walks a bounding-volume hierarchy (BVH) over the parts' boxes: a
+  node is entered only if its box can touch the segment or can beat the path's current
+  minimum distance (branch and bound, nearest child first), so the work per segment
+  grows with the parts *near* it, not with the map. Used from :data:`INDEX_MIN_PARTS`
+  parts on.
+
+Both prune only with valid lower bounds and take the same exact distances, so F and G
+are identical (the tests hold one against the other and both against shapely).
 
 Touching is a collision: a segment hits an obstacle when its exact distance to the
-closed polygon is at most :data:`TOUCH_TOL`. A tolerance is needed because exactly
-collinear contact is not decidable in floating point.
+closed polygon is at most the parts' tolerance ``tol`` (:data:`TOUCH_TOL` by default; a
+:class:`~pymoo_hmobbpso.Scenario` scales it with the workspace, see
+:func:`touch_tolerance`). A tolerance is needed because exactly collinear contact is not
+decidable in floating point.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import shapely
@@ -26,15 +39,33 @@ from shapely.geometry import Polygon
 
 __all__ = [
     "TOUCH_TOL",
+    "INDEX_MIN_PARTS",
+    "MAX_PART_VERTICES",
     "ConvexParts",
     "convex_decomposition",
     "evaluate_encoded",
     "path_collisions_and_clearance",
     "segment_collisions_and_clearance",
+    "touch_tolerance",
 ]
 
-#: Distance (in workspace units) at or below which a segment counts as touching an obstacle.
+#: Touch tolerance of a 100-unit workspace (and of parts built without a scenario).
 TOUCH_TOL = 1e-9
+#: From this many convex parts on, the kernels walk a spatial index (BVH) instead of
+#: scanning every part (measured crossover in ``benchmarks/evaluate.py``).
+INDEX_MIN_PARTS = 48
+#: A convex part with more vertices is split by chords (each exact distance costs O(V)).
+MAX_PART_VERTICES = 128
+_LEAF_SIZE = 4
+
+
+def touch_tolerance(extent: float) -> float:
+    """The touch tolerance of a workspace ``extent`` units across: ``TOUCH_TOL * extent / 100``.
+
+    Relative to the map's scale, so scaling a map changes no verdict; exactly
+    :data:`TOUCH_TOL` on a 100-unit map.
+    """
+    return TOUCH_TOL * (float(extent) / 100.0)
 
 
 @dataclass(frozen=True)
@@ -43,31 +74,67 @@ class ConvexParts:
 
     Attributes
     ----------
-    verts : (P, V, 2) float
-        Counter-clockwise vertices of each part, padded with the last vertex.
-    n_verts : (P,) int
-        Number of real vertices of each part.
+    coords : (K, 2) float
+        Counter-clockwise vertices of all parts, one after the other.
+    offsets : (P + 1,) int
+        Part ``p`` is ``coords[offsets[p]:offsets[p + 1]]``.
     owner : (P,) int
         Index of the obstacle each part belongs to (parts of one obstacle are contiguous).
     bbox : (P, 4) float
         ``(xmin, ymin, xmax, ymax)`` of each part.
     n_obstacles : int
         Number of obstacles (owners).
+    tol : float
+        Touch tolerance: a segment at distance <= tol from an obstacle hits it.
     """
 
-    verts: np.ndarray
-    n_verts: np.ndarray
+    coords: np.ndarray
+    offsets: np.ndarray
     owner: np.ndarray
     bbox: np.ndarray
     n_obstacles: int
+    tol: float = TOUCH_TOL
 
     @property
     def n_parts(self) -> int:
         return int(self.owner.shape[0])
 
+    @property
+    def n_verts(self) -> np.ndarray:
+        """(P,) number of vertices of each part."""
+        return np.diff(self.offsets)
+
+    @cached_property
+    def verts(self) -> np.ndarray:
+        """(P, V, 2) vertices of each part, padded with its last vertex (for plain loops)."""
+        n = self.n_verts
+        out = np.zeros((self.n_parts, int(n.max(initial=3)), 2))
+        for p in range(self.n_parts):
+            v = self.coords[self.offsets[p]:self.offsets[p + 1]]
+            out[p, : len(v)] = v
+            out[p, len(v):] = v[-1]
+        return out
+
+    @property
+    def uses_index(self) -> bool:
+        """Whether the kernels walk the BVH (many parts) or scan every part."""
+        return self.n_parts >= INDEX_MIN_PARTS
+
+    @cached_property
+    def index(self) -> tuple[np.ndarray, ...]:
+        """The BVH over the parts' boxes: (node boxes, first child, leaf start, leaf end,
+        part order, slack of the line lower bound)."""
+        if self.n_parts == 0:
+            return (np.zeros((1, 4)), np.full(1, -1, np.int64), np.zeros(1, np.int64),
+                    np.zeros(1, np.int64), np.zeros(0, np.int64), 0.0)
+        nbox, child, lo, hi, perm = _build_bvh(self.bbox, _LEAF_SIZE)
+        mag = float(np.abs(self.bbox).max())
+        return nbox, child, lo, hi, perm, 1e-12 * mag + 1e-300
+
     def polygons(self) -> list[Polygon]:
         """The parts as shapely polygons (for plots and checks)."""
-        return [Polygon(self.verts[i, : self.n_verts[i]]) for i in range(self.n_parts)]
+        return [Polygon(self.coords[self.offsets[i]:self.offsets[i + 1]])
+                for i in range(self.n_parts)]
 
 
 # ---------------------------------------------------------------------- decomposition
@@ -94,72 +161,239 @@ def _ring(poly: Polygon) -> np.ndarray:
     return _ccw(v)
 
 
-def _hertel_mehlhorn(poly: Polygon) -> list[np.ndarray]:
-    """Split a simple polygon into convex pieces (constrained triangulation, then merge).
+@njit(cache=True, nogil=True)
+def _merge_triangles(P, tri):  # pragma: no cover - compiled
+    """Hertel-Mehlhorn: remove every inessential diagonal of a triangulation, one pass.
 
-    Triangles from the constrained Delaunay triangulation share the polygon's own
-    vertices, so pieces are kept as rings of vertex keys and merged across a shared
-    diagonal whenever both ends of the diagonal stay convex.
+    ``P`` (V, 2) vertices, ``tri`` (T, 3) CCW vertex ids. Half-edge 3t + k runs from
+    tri[t, k] to tri[t, (k+1) % 3]. A diagonal is removed when both of its ends stay
+    convex (the test of the former quadratic merge). Returns the pieces as (ring vertex
+    ids, offsets). Linear after the O(T log T) twin matching.
     """
-    tris = shapely.constrained_delaunay_triangles(poly)
-    pieces: dict[int, list[tuple[float, float]]] = {}
-    for i, t in enumerate(shapely.get_parts(tris)):
-        if t.area <= 0:
+    T = tri.shape[0]
+    H = 3 * T
+    org = np.empty(H, np.int64)
+    dst = np.empty(H, np.int64)
+    nxt = np.empty(H, np.int64)
+    prv = np.empty(H, np.int64)
+    for t in range(T):
+        for k in range(3):
+            h = 3 * t + k
+            org[h] = tri[t, k]
+            dst[h] = tri[t, (k + 1) % 3]
+            nxt[h] = 3 * t + (k + 1) % 3
+            prv[h] = 3 * t + (k + 2) % 3
+    V = P.shape[0]
+    key = org * V + dst
+    order = np.argsort(key)
+    skey = key[order]
+    twin = np.full(H, -1, np.int64)
+    for h in range(H):
+        want = dst[h] * V + org[h]
+        j = np.searchsorted(skey, want)
+        if j < H and skey[j] == want:
+            twin[h] = order[j]
+    face = np.arange(T)  # union-find over triangles
+
+    def find(a):
+        while face[a] != a:
+            face[a] = face[face[a]]
+            a = face[a]
+        return a
+
+    alive = np.ones(H, np.bool_)
+    for h in range(H):
+        t = twin[h]
+        if t < h or not alive[h]:
             continue
-        pieces[i] = [tuple(p) for p in _ring(t).tolist()]
+        fa = find(h // 3)
+        fb = find(t // 3)
+        if fa == fb:
+            continue
+        u = org[h]
+        v = dst[h]
+        w = org[prv[h]]
+        x = dst[nxt[t]]
+        z = org[prv[t]]
+        y = dst[nxt[h]]
+        ok = True
+        for a, b, c in ((w, u, x), (z, v, y)):
+            ax, ay = P[a, 0], P[a, 1]
+            bx, by = P[b, 0], P[b, 1]
+            cx, cy = P[c, 0], P[c, 1]
+            cr = (bx - ax) * (cy - by) - (by - ay) * (cx - bx)
+            s = max(abs(cx - ax), abs(cy - ay), 1e-300)
+            if cr < -1e-12 * s * s:
+                ok = False
+        if not ok:
+            continue
+        a1 = prv[h]
+        b1 = nxt[t]
+        a2 = prv[t]
+        b2 = nxt[h]
+        nxt[a1] = b1
+        prv[b1] = a1
+        nxt[a2] = b2
+        prv[b2] = a2
+        alive[h] = False
+        alive[t] = False
+        face[fb] = fa
+    ring = np.empty(H, np.int64)
+    offsets = np.zeros(H + 1, np.int64)
+    seen = np.zeros(H, np.bool_)
+    n_out = 0
+    pos = 0
+    for h in range(H):
+        if not alive[h] or seen[h]:
+            continue
+        e = h
+        while not seen[e]:
+            seen[e] = True
+            ring[pos] = org[e]
+            pos += 1
+            e = nxt[e]
+        n_out += 1
+        offsets[n_out] = pos
+    return ring[:pos], offsets[: n_out + 1]
 
-    def convex_at(ring: list, k: int) -> bool:
-        a, b, c = np.array(ring[k - 1]), np.array(ring[k]), np.array(ring[(k + 1) % len(ring)])
-        cr = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0])
-        scale = max(np.abs(c - a).max(), 1e-300) ** 2
-        return cr >= -1e-12 * scale
 
-    changed = True
-    while changed:
-        changed = False
-        edges = {}
-        for pid, ring in pieces.items():
-            for k in range(len(ring)):
-                edges[(ring[k], ring[(k + 1) % len(ring)])] = pid
-        for (u, v), a in edges.items():
-            b = edges.get((v, u))
-            if b is None or b == a or a not in pieces or b not in pieces:
-                continue
-            ra, rb = pieces[a], pieces[b]
-            ia = ra.index(v)
-            a_rot = ra[ia:] + ra[:ia]  # starts at v, ends at u
-            ib = rb.index(u)
-            b_rot = rb[ib:] + rb[:ib]  # starts at u, ends at v
-            merged = a_rot + b_rot[1:-1]
-            ku, kv = len(a_rot) - 1, 0
-            if convex_at(merged, ku) and convex_at(merged, kv):
-                pieces[a] = merged
-                del pieces[b]
-                changed = True
-                break
-    return [np.array(r, dtype=float) for r in pieces.values()]
+def _hertel_mehlhorn(poly: Polygon) -> list[np.ndarray]:
+    """Split a polygon (holes allowed) into convex pieces: shapely's constrained Delaunay
+    triangulation (O(n log n)), then one linear Hertel-Mehlhorn pass of merges."""
+    tris = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
+    if len(tris) == 0:
+        return []
+    xy = shapely.get_coordinates(tris).reshape(len(tris), 4, 2)[:, :3]
+    a, b, c = xy[:, 0], xy[:, 1], xy[:, 2]
+    area2 = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    xy = xy[area2 != 0]
+    flip = area2[area2 != 0] < 0
+    xy[flip] = xy[flip][:, ::-1]
+    P, ids = np.unique(xy.reshape(-1, 2), axis=0, return_inverse=True)
+    ring, offsets = _merge_triangles(P, ids.reshape(-1, 3).astype(np.int64))
+    return [P[ring[offsets[i]:offsets[i + 1]]] for i in range(len(offsets) - 1)]
 
 
-def convex_decomposition(polygons: list[Polygon]) -> ConvexParts:
-    """Pack obstacles into convex parts: convex ones as given, others split exactly."""
+def _split_convex(v: np.ndarray, k: int = MAX_PART_VERTICES) -> list[np.ndarray]:
+    """A convex CCW ring cut by chords into convex pieces of at most ``k`` vertices."""
+    out, todo = [], [v]
+    while todo:
+        r = todo.pop()
+        if len(r) <= k:
+            out.append(r)
+            continue
+        j = len(r) // 2
+        todo.append(r[: j + 1])
+        todo.append(np.vstack([r[j:], r[:1]]))
+    return out
+
+
+def convex_decomposition(polygons: list[Polygon], tol: float = TOUCH_TOL) -> ConvexParts:
+    """Pack obstacles into convex parts: convex ones as given, others split exactly.
+
+    A polygon may have holes (it is then always split). Convex parts with more than
+    :data:`MAX_PART_VERTICES` vertices are cut by chords. ``tol`` is the touch tolerance
+    the kernels use with these parts.
+    """
     rings: list[np.ndarray] = []
     owners: list[int] = []
     for k, poly in enumerate(polygons):
         v = _ring(poly)
-        pieces = [v] if _is_convex(v) else _hertel_mehlhorn(Polygon(v))
-        for p in pieces:
-            rings.append(p)
-            owners.append(k)
-    n_max = max((len(r) for r in rings), default=3)
-    verts = np.zeros((len(rings), n_max, 2))
-    n_verts = np.zeros(len(rings), dtype=np.int64)
-    bbox = np.zeros((len(rings), 4))
-    for i, r in enumerate(rings):
-        verts[i, : len(r)] = r
-        verts[i, len(r):] = r[-1]
-        n_verts[i] = len(r)
-        bbox[i] = (*r.min(axis=0), *r.max(axis=0))
-    return ConvexParts(verts, n_verts, np.asarray(owners, dtype=np.int64), bbox, len(polygons))
+        if len(poly.interiors) == 0 and _is_convex(v):
+            pieces = _split_convex(v)
+        else:
+            pieces = []
+            for piece in _hertel_mehlhorn(poly):
+                pieces.extend(_split_convex(piece))
+        rings.extend(pieces)
+        owners.extend([k] * len(pieces))
+    n_verts = np.fromiter((len(r) for r in rings), dtype=np.int64, count=len(rings))
+    offsets = np.zeros(len(rings) + 1, dtype=np.int64)
+    np.cumsum(n_verts, out=offsets[1:])
+    coords = np.concatenate(rings) if rings else np.zeros((0, 2))
+    coords = np.ascontiguousarray(coords, dtype=np.float64)
+    if rings:
+        lo = np.minimum.reduceat(coords, offsets[:-1], axis=0)
+        hi = np.maximum.reduceat(coords, offsets[:-1], axis=0)
+        bbox = np.hstack([lo, hi])
+    else:
+        bbox = np.zeros((0, 4))
+    return ConvexParts(coords, offsets, np.asarray(owners, dtype=np.int64),
+                       np.ascontiguousarray(bbox), len(polygons), float(tol))
+
+
+# ---------------------------------------------------------------------- the index
+@njit(cache=True, nogil=True)
+def _build_bvh(bbox, leaf_size):  # pragma: no cover - compiled
+    """Median-split BVH over boxes. Node i's children are child[i] and child[i] + 1
+    (child[i] = -1 for a leaf holding perm[lo[i]:hi[i]])."""
+    P = bbox.shape[0]
+    cx = 0.5 * (bbox[:, 0] + bbox[:, 2])
+    cy = 0.5 * (bbox[:, 1] + bbox[:, 3])
+    perm = np.arange(P)
+    maxn = 2 * P + 1
+    nbox = np.empty((maxn, 4))
+    child = np.full(maxn, -1, np.int64)
+    lo = np.zeros(maxn, np.int64)
+    hi = np.zeros(maxn, np.int64)
+    stack = np.empty((maxn, 3), np.int64)
+    top = 0
+    stack[0, 0] = 0
+    stack[0, 1] = 0
+    stack[0, 2] = P
+    top = 1
+    n_nodes = 1
+    while top > 0:
+        top -= 1
+        node = stack[top, 0]
+        a = stack[top, 1]
+        b = stack[top, 2]
+        x0 = np.inf
+        y0 = np.inf
+        x1 = -np.inf
+        y1 = -np.inf
+        c0 = np.inf
+        c1 = -np.inf
+        d0 = np.inf
+        d1 = -np.inf
+        for i in range(a, b):
+            p = perm[i]
+            x0 = min(x0, bbox[p, 0])
+            y0 = min(y0, bbox[p, 1])
+            x1 = max(x1, bbox[p, 2])
+            y1 = max(y1, bbox[p, 3])
+            c0 = min(c0, cx[p])
+            c1 = max(c1, cx[p])
+            d0 = min(d0, cy[p])
+            d1 = max(d1, cy[p])
+        nbox[node, 0] = x0
+        nbox[node, 1] = y0
+        nbox[node, 2] = x1
+        nbox[node, 3] = y1
+        lo[node] = a
+        hi[node] = b
+        if b - a <= leaf_size:
+            continue
+        sub = perm[a:b].copy()
+        if c1 - c0 >= d1 - d0:
+            order = np.argsort(cx[sub])
+        else:
+            order = np.argsort(cy[sub])
+        perm[a:b] = sub[order]
+        mid = (a + b) // 2
+        left = n_nodes
+        n_nodes += 2
+        child[node] = left
+        stack[top, 0] = left
+        stack[top, 1] = a
+        stack[top, 2] = mid
+        top += 1
+        stack[top, 0] = left + 1
+        stack[top, 1] = mid
+        stack[top, 2] = b
+        top += 1
+    return nbox[:n_nodes].copy(), child[:n_nodes].copy(), lo[:n_nodes].copy(), \
+        hi[:n_nodes].copy(), perm
 
 
 # ---------------------------------------------------------------------- kernels
@@ -182,8 +416,8 @@ def _point_segment_sq(px, py, ax, ay, bx, by):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _segment_polygon_distance(ax, ay, bx, by, verts, n, stop):  # pragma: no cover - compiled
-    """Exact distance from segment ab to the closed convex CCW polygon verts[:n].
+def _segment_polygon_distance(ax, ay, bx, by, verts, s0, n, stop):  # pragma: no cover
+    """Exact distance from segment ab to the closed convex CCW polygon verts[s0:s0+n].
 
     Returns as soon as the distance is known to be <= ``stop`` (then the value returned
     is <= stop, exact or 0).
@@ -192,9 +426,9 @@ def _segment_polygon_distance(ax, ay, bx, by, verts, n, stop):  # pragma: no cov
     inside = True
     for j in range(n):
         k = j + 1 if j + 1 < n else 0
-        vx = verts[j, 0]
-        vy = verts[j, 1]
-        cr = (verts[k, 0] - vx) * (ay - vy) - (verts[k, 1] - vy) * (ax - vx)
+        vx = verts[s0 + j, 0]
+        vy = verts[s0 + j, 1]
+        cr = (verts[s0 + k, 0] - vx) * (ay - vy) - (verts[s0 + k, 1] - vy) * (ax - vx)
         if cr < 0.0:
             inside = False
             break
@@ -205,10 +439,10 @@ def _segment_polygon_distance(ax, ay, bx, by, verts, n, stop):  # pragma: no cov
     sy = by - ay
     for j in range(n):
         k = j + 1 if j + 1 < n else 0
-        px = verts[j, 0]
-        py = verts[j, 1]
-        qx = verts[k, 0]
-        qy = verts[k, 1]
+        px = verts[s0 + j, 0]
+        py = verts[s0 + j, 1]
+        qx = verts[s0 + k, 0]
+        qy = verts[s0 + k, 1]
         # proper crossing of ab with edge pq
         o1 = sx * (py - ay) - sy * (px - ax)
         o2 = sx * (qy - ay) - sy * (qx - ax)
@@ -233,8 +467,21 @@ def _segment_polygon_distance(ax, ay, bx, by, verts, n, stop):  # pragma: no cov
 
 
 @njit(cache=True, nogil=True)
-def _path_cv_dist(Wi, verts, n_verts, owner, bbox, tol, walls, use_walls, want_dist):
-    """Collision degree and clearance of one polyline Wi (M, 2)."""
+def _walls_min(Wi, walls, best):  # pragma: no cover - compiled
+    for s in range(Wi.shape[0]):
+        x = Wi[s, 0]
+        y = Wi[s, 1]
+        w = min(x - walls[0], walls[2] - x, y - walls[1], walls[3] - y)
+        if w < 0.0:
+            w = 0.0
+        if w < best:
+            best = w
+    return best
+
+
+@njit(cache=True, nogil=True)
+def _path_cv_dist(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist):
+    """Collision degree and clearance of one polyline Wi (M, 2), scanning every part."""
     M = Wi.shape[0]
     P = owner.shape[0]
     best = np.inf
@@ -258,7 +505,8 @@ def _path_cv_dist(Wi, verts, n_verts, owner, bbox, tol, walls, use_walls, want_d
             lb = np.sqrt(gx * gx + gy * gy)
             if lb > tol and (lb >= best or not want_dist):
                 continue
-            d = _segment_polygon_distance(ax, ay, bx, by, verts[p], n_verts[p], tol)
+            d = _segment_polygon_distance(ax, ay, bx, by, verts, offsets[p],
+                                          offsets[p + 1] - offsets[p], tol)
             if d <= tol:
                 count += 1
                 last_hit = o
@@ -266,30 +514,129 @@ def _path_cv_dist(Wi, verts, n_verts, owner, bbox, tol, walls, use_walls, want_d
             elif d < best:
                 best = d
     if use_walls and want_dist:
-        for s in range(M):
-            x = Wi[s, 0]
-            y = Wi[s, 1]
-            w = min(x - walls[0], walls[2] - x, y - walls[1], walls[3] - y)
-            if w < 0.0:
-                w = 0.0
-            if w < best:
-                best = w
+        best = _walls_min(Wi, walls, best)
     if count > 0:
         best = 0.0
     return count, best
 
 
 @njit(cache=True, nogil=True)
-def _paths_kernel(W, verts, n_verts, owner, bbox, tol, walls, use_walls, want_dist, cv, dmin):
+def _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, bx0, by0, bx1, by1, inv_len,
+                     slack):  # pragma: no cover - compiled
+    """A lower bound of the distance from segment ab to the box: the larger of the gap
+    between the boxes and the distance from ab's line to the box (less ``slack``)."""
+    gx = max(bx0 - sx1, sx0 - bx1, 0.0)
+    gy = max(by0 - sy1, sy0 - by1, 0.0)
+    lb = np.sqrt(gx * gx + gy * gy)
+    if inv_len > 0.0:
+        dx = bx - ax
+        dy = by - ay
+        c1 = dx * (by0 - ay) - dy * (bx0 - ax)
+        c2 = dx * (by0 - ay) - dy * (bx1 - ax)
+        c3 = dx * (by1 - ay) - dy * (bx0 - ax)
+        c4 = dx * (by1 - ay) - dy * (bx1 - ax)
+        if c1 > 0.0 and c2 > 0.0 and c3 > 0.0 and c4 > 0.0:
+            ld = min(min(c1, c2), min(c3, c4)) * inv_len - slack
+        elif c1 < 0.0 and c2 < 0.0 and c3 < 0.0 and c4 < 0.0:
+            ld = -max(max(c1, c2), max(c3, c4)) * inv_len - slack
+        else:
+            ld = 0.0
+        if ld > lb:
+            lb = ld
+    return lb
+
+
+@njit(cache=True, nogil=True)
+def _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist,
+                        nbox, child, lo, hi, perm, slack, stamp, seg0):  # pragma: no cover
+    """As :func:`_path_cv_dist`, walking the BVH; ``stamp`` (n_obstacles,) marks the
+    obstacles already hit by segment ``seg0 + s`` so that each counts once."""
+    M = Wi.shape[0]
+    best = np.inf
+    count = 0
+    stack = np.empty(128, np.int64)
+    for s in range(M - 1):
+        ax = Wi[s, 0]
+        ay = Wi[s, 1]
+        bx = Wi[s + 1, 0]
+        by = Wi[s + 1, 1]
+        sx0 = min(ax, bx)
+        sx1 = max(ax, bx)
+        sy0 = min(ay, by)
+        sy1 = max(ay, by)
+        ln = np.sqrt((bx - ax) * (bx - ax) + (by - ay) * (by - ay))
+        inv_len = 1.0 / ln if ln > 0.0 else 0.0
+        sid = seg0 + s
+        top = 1
+        stack[0] = 0
+        while top > 0:
+            top -= 1
+            node = stack[top]
+            lb = _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, nbox[node, 0],
+                                  nbox[node, 1], nbox[node, 2], nbox[node, 3], inv_len, slack)
+            if lb > tol and (lb >= best or not want_dist):
+                continue
+            c = child[node]
+            if c >= 0:
+                l0 = _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, nbox[c, 0],
+                                      nbox[c, 1], nbox[c, 2], nbox[c, 3], inv_len, slack)
+                l1 = _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, nbox[c + 1, 0],
+                                      nbox[c + 1, 1], nbox[c + 1, 2], nbox[c + 1, 3], inv_len,
+                                      slack)
+                if l0 <= l1:  # the nearer child is popped first
+                    stack[top] = c + 1
+                    stack[top + 1] = c
+                else:
+                    stack[top] = c
+                    stack[top + 1] = c + 1
+                top += 2
+                continue
+            for i in range(lo[node], hi[node]):
+                p = perm[i]
+                o = owner[p]
+                if stamp[o] == sid:
+                    continue
+                gx = max(bbox[p, 0] - sx1, sx0 - bbox[p, 2], 0.0)
+                gy = max(bbox[p, 1] - sy1, sy0 - bbox[p, 3], 0.0)
+                lbp = np.sqrt(gx * gx + gy * gy)
+                if lbp > tol and (lbp >= best or not want_dist):
+                    continue
+                d = _segment_polygon_distance(ax, ay, bx, by, verts, offsets[p],
+                                              offsets[p + 1] - offsets[p], tol)
+                if d <= tol:
+                    count += 1
+                    stamp[o] = sid
+                    best = 0.0
+                elif d < best:
+                    best = d
+    if use_walls and want_dist:
+        best = _walls_min(Wi, walls, best)
+    if count > 0:
+        best = 0.0
+    return count, best
+
+
+@njit(cache=True, nogil=True)
+def _paths_kernel(W, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist, cv, dmin,
+                  use_index, nbox, child, lo, hi, perm, slack, n_obstacles):  # pragma: no cover
+    stamp = np.full(max(n_obstacles, 1), -1, np.int64)
+    M = W.shape[1]
     for i in range(W.shape[0]):
-        c, d = _path_cv_dist(W[i], verts, n_verts, owner, bbox, tol, walls, use_walls, want_dist)
+        if use_index:
+            c, d = _path_cv_dist_index(W[i], verts, offsets, owner, bbox, tol, walls, use_walls,
+                                       want_dist, nbox, child, lo, hi, perm, slack, stamp,
+                                       i * M)
+        else:
+            c, d = _path_cv_dist(W[i], verts, offsets, owner, bbox, tol, walls, use_walls,
+                                 want_dist)
         cv[i] = c
         dmin[i] = d
 
 
 @njit(cache=True, nogil=True)
-def _encoded_kernel(X, xs, origin, target, u, nrm, alpha, verts, n_verts, owner, bbox, tol, walls,
-                    use_walls, F, cv):
+def _encoded_kernel(X, xs, origin, target, u, nrm, alpha, verts, offsets, owner, bbox, tol,
+                    walls, use_walls, F, cv, use_index, nbox, child, lo, hi, perm, slack,
+                    n_obstacles):  # pragma: no cover - compiled
     """Whole evaluation of line-encoded paths: y' values X (N, m) on lines at xs (m+2,).
 
     Writes F (N, 3) = (length, smoothness in degrees, exp(-alpha d)) and cv (N,).
@@ -298,6 +645,7 @@ def _encoded_kernel(X, xs, origin, target, u, nrm, alpha, verts, n_verts, owner,
     m = X.shape[1]
     Wi = np.empty((m + 2, 2))
     deg = 180.0 / np.pi
+    stamp = np.full(max(n_obstacles, 1), -1, np.int64)
     for i in range(N):
         length = 0.0
         smooth = 0.0
@@ -322,19 +670,37 @@ def _encoded_kernel(X, xs, origin, target, u, nrm, alpha, verts, n_verts, owner,
         Wi[0, 1] = origin[1]
         Wi[m + 1, 0] = target[0]
         Wi[m + 1, 1] = target[1]
-        c, d = _path_cv_dist(Wi, verts, n_verts, owner, bbox, tol, walls, use_walls, True)
+        if use_index:
+            c, d = _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls,
+                                       True, nbox, child, lo, hi, perm, slack, stamp,
+                                       i * (m + 2))
+        else:
+            c, d = _path_cv_dist(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, True)
         F[i, 0] = length
         F[i, 1] = smooth
         F[i, 2] = np.exp(-alpha * d)
         cv[i] = c
 
 
+_NO_INDEX = (np.zeros((1, 4)), np.full(1, -1, np.int64), np.zeros(1, np.int64),
+             np.zeros(1, np.int64), np.zeros(0, np.int64), 0.0)
+
+
+def _kernel_args(parts: ConvexParts, tol: float | None, index: bool | None) -> tuple:
+    use = parts.uses_index if index is None else bool(index)
+    idx = parts.index if use else _NO_INDEX
+    t = parts.tol if tol is None else float(tol)
+    return (parts.coords, parts.offsets, parts.owner, parts.bbox, t), (use, *idx,
+                                                                     max(parts.n_obstacles, 1))
+
+
 def path_collisions_and_clearance(
     W: np.ndarray,
     parts: ConvexParts,
     walls: tuple[float, float, float, float] | None = None,
-    tol: float = TOUCH_TOL,
+    tol: float | None = None,
     clearance: bool = True,
+    index: bool | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Collision degree and clearance of N polylines.
 
@@ -347,9 +713,14 @@ def path_collisions_and_clearance(
     walls : (xmin, ymin, xmax, ymax), optional
         If given, the distance to the workspace boundary also counts in the clearance
         (not in the collision degree); points outside the box have clearance 0.
+    tol : float, optional
+        Touch tolerance; the parts' own (``parts.tol``) when None.
     clearance : bool
         If False only the collision degree is computed (the clearance is returned as inf
         for collision-free paths).
+    index : bool, optional
+        Force the BVH kernel (True) or the scan kernel (False); by default the BVH from
+        :data:`INDEX_MIN_PARTS` parts on. Both give identical results.
 
     Returns
     -------
@@ -366,21 +737,23 @@ def path_collisions_and_clearance(
     cv = np.zeros(n, dtype=np.int64)
     d = np.empty(n, dtype=np.float64)
     wall_arr = np.asarray(walls if walls is not None else (0.0, 0.0, 0.0, 0.0), dtype=np.float64)
-    _paths_kernel(W, parts.verts, parts.n_verts, parts.owner, parts.bbox, float(tol), wall_arr,
-                  walls is not None, bool(clearance), cv, d)
+    geo, idx = _kernel_args(parts, tol, index)
+    _paths_kernel(W, *geo, wall_arr, walls is not None, bool(clearance), cv, d, *idx)
     return cv, d
 
 
 def evaluate_encoded(
     X: np.ndarray, xs: np.ndarray, origin: np.ndarray, target: np.ndarray, u: np.ndarray,
     normal: np.ndarray, alpha: float, parts: ConvexParts,
-    walls: tuple[float, float, float, float] | None = None, tol: float = TOUCH_TOL,
+    walls: tuple[float, float, float, float] | None = None, tol: float | None = None,
+    index: bool | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Objectives and collision degree of paths given by their y' on lines at x' = ``xs``.
 
     ``X`` (N, m) holds the y' of the inner waypoints, ``xs`` (m+2,) the x' of all waypoints
     (0 and |ST| at the ends); ``origin`` + x' u + y' normal maps to global coordinates.
     Returns F (N, 3) = (length, smoothness in degrees, exp(-alpha d)) and cv (N,) int64.
+    ``tol`` and ``index`` as in :func:`path_collisions_and_clearance`.
     """
     X = np.ascontiguousarray(X, dtype=np.float64)
     n = X.shape[0]
@@ -388,16 +761,16 @@ def evaluate_encoded(
     cv = np.zeros(n, dtype=np.int64)
     wall_arr = np.asarray(walls if walls is not None else (0.0, 0.0, 0.0, 0.0), dtype=np.float64)
     f64 = np.float64
+    geo, idx = _kernel_args(parts, tol, index)
     _encoded_kernel(X, np.asarray(xs, f64), np.asarray(origin, f64), np.asarray(target, f64),
-                    np.asarray(u, f64), np.asarray(normal, f64), float(alpha), parts.verts,
-                    parts.n_verts, parts.owner, parts.bbox, float(tol), wall_arr,
-                    walls is not None, F, cv)
+                    np.asarray(u, f64), np.asarray(normal, f64), float(alpha), *geo, wall_arr,
+                    walls is not None, F, cv, *idx)
     return F, cv
 
 
 def segment_collisions_and_clearance(
-    A: np.ndarray, B: np.ndarray, parts: ConvexParts, tol: float = TOUCH_TOL,
-    clearance: bool = True,
+    A: np.ndarray, B: np.ndarray, parts: ConvexParts, tol: float | None = None,
+    clearance: bool = True, index: bool | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Per-segment collision count (obstacles hit) and clearance, for segments A[i]-B[i].
 
@@ -406,4 +779,5 @@ def segment_collisions_and_clearance(
     """
     A = np.asarray(A, dtype=np.float64)
     B = np.asarray(B, dtype=np.float64)
-    return path_collisions_and_clearance(np.stack([A, B], axis=1), parts, None, tol, clearance)
+    return path_collisions_and_clearance(np.stack([A, B], axis=1), parts, None, tol, clearance,
+                                         index)
