@@ -126,10 +126,12 @@ class ConvexParts:
         part order, slack of the line lower bound)."""
         if self.n_parts == 0:
             return (np.zeros((1, 4)), np.full(1, -1, np.int64), np.zeros(1, np.int64),
-                    np.zeros(1, np.int64), np.zeros(0, np.int64), 0.0)
+                    np.zeros(1, np.int64), np.zeros(0, np.int64), np.full(1, -1, np.int64),
+                    0.0)
         nbox, child, lo, hi, perm = _build_bvh(self.bbox, _LEAF_SIZE)
         mag = float(np.abs(self.bbox).max())
-        return nbox, child, lo, hi, perm, 1e-12 * mag + 1e-300
+        nown = _node_owners(child, lo, hi, perm, self.owner)
+        return nbox, child, lo, hi, perm, nown, 1e-12 * mag + 1e-300
 
     def polygons(self) -> list[Polygon]:
         """The parts as shapely polygons (for plots and checks)."""
@@ -159,6 +161,14 @@ def _is_convex(v: np.ndarray) -> bool:
 def _ring(poly: Polygon) -> np.ndarray:
     v = np.asarray(poly.exterior.coords, dtype=float)[:-1]
     return _ccw(v)
+
+
+@njit(cache=True, nogil=True)
+def _find(face, a):  # pragma: no cover - compiled
+    while face[a] != a:
+        face[a] = face[face[a]]
+        a = face[a]
+    return a
 
 
 @njit(cache=True, nogil=True)
@@ -194,20 +204,13 @@ def _merge_triangles(P, tri):  # pragma: no cover - compiled
         if j < H and skey[j] == want:
             twin[h] = order[j]
     face = np.arange(T)  # union-find over triangles
-
-    def find(a):
-        while face[a] != a:
-            face[a] = face[face[a]]
-            a = face[a]
-        return a
-
     alive = np.ones(H, np.bool_)
     for h in range(H):
         t = twin[h]
         if t < h or not alive[h]:
             continue
-        fa = find(h // 3)
-        fb = find(t // 3)
+        fa = _find(face, h // 3)
+        fb = _find(face, t // 3)
         if fa == fb:
             continue
         u = org[h]
@@ -269,7 +272,10 @@ def _hertel_mehlhorn(poly: Polygon) -> list[np.ndarray]:
     xy = xy[area2 != 0]
     flip = area2[area2 != 0] < 0
     xy[flip] = xy[flip][:, ::-1]
-    P, ids = np.unique(xy.reshape(-1, 2), axis=0, return_inverse=True)
+    flat = np.ascontiguousarray(xy.reshape(-1, 2))
+    keys, first, ids = np.unique(flat.view(np.complex128).ravel(), return_index=True,
+                                 return_inverse=True)
+    P = flat[first]
     ring, offsets = _merge_triangles(P, ids.reshape(-1, 3).astype(np.int64))
     return [P[ring[offsets[i]:offsets[i + 1]]] for i in range(len(offsets) - 1)]
 
@@ -394,6 +400,21 @@ def _build_bvh(bbox, leaf_size):  # pragma: no cover - compiled
         top += 1
     return nbox[:n_nodes].copy(), child[:n_nodes].copy(), lo[:n_nodes].copy(), \
         hi[:n_nodes].copy(), perm
+
+
+@njit(cache=True, nogil=True)
+def _node_owners(child, lo, hi, perm, owner):  # pragma: no cover - compiled
+    """The one obstacle all parts under a node belong to, or -1 (lets a walk skip a node
+    whose obstacle the segment already hit)."""
+    out = np.empty(child.shape[0], np.int64)
+    for node in range(child.shape[0]):
+        o = owner[perm[lo[node]]]
+        for i in range(lo[node], hi[node]):
+            if owner[perm[i]] != o:
+                o = -1
+                break
+        out[node] = o
+    return out
 
 
 # ---------------------------------------------------------------------- kernels
@@ -548,7 +569,7 @@ def _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, bx0, by0, bx1, by1, inv
 
 @njit(cache=True, nogil=True)
 def _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist,
-                        nbox, child, lo, hi, perm, slack, stamp, seg0):  # pragma: no cover
+                        nbox, child, lo, hi, perm, nown, slack, stamp, seg0):  # pragma: no cover
     """As :func:`_path_cv_dist`, walking the BVH; ``stamp`` (n_obstacles,) marks the
     obstacles already hit by segment ``seg0 + s`` so that each counts once."""
     M = Wi.shape[0]
@@ -572,6 +593,8 @@ def _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, 
         while top > 0:
             top -= 1
             node = stack[top]
+            if nown[node] >= 0 and stamp[nown[node]] == sid:
+                continue  # its one obstacle is already counted for this segment
             lb = _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, nbox[node, 0],
                                   nbox[node, 1], nbox[node, 2], nbox[node, 3], inv_len, slack)
             if lb > tol and (lb >= best or not want_dist):
@@ -618,13 +641,13 @@ def _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, 
 
 @njit(cache=True, nogil=True)
 def _paths_kernel(W, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist, cv, dmin,
-                  use_index, nbox, child, lo, hi, perm, slack, n_obstacles):  # pragma: no cover
+                  use_index, nbox, child, lo, hi, perm, nown, slack, n_obstacles):  # pragma: no cover
     stamp = np.full(max(n_obstacles, 1), -1, np.int64)
     M = W.shape[1]
     for i in range(W.shape[0]):
         if use_index:
             c, d = _path_cv_dist_index(W[i], verts, offsets, owner, bbox, tol, walls, use_walls,
-                                       want_dist, nbox, child, lo, hi, perm, slack, stamp,
+                                       want_dist, nbox, child, lo, hi, perm, nown, slack, stamp,
                                        i * M)
         else:
             c, d = _path_cv_dist(W[i], verts, offsets, owner, bbox, tol, walls, use_walls,
@@ -635,7 +658,7 @@ def _paths_kernel(W, verts, offsets, owner, bbox, tol, walls, use_walls, want_di
 
 @njit(cache=True, nogil=True)
 def _encoded_kernel(X, xs, origin, target, u, nrm, alpha, verts, offsets, owner, bbox, tol,
-                    walls, use_walls, F, cv, use_index, nbox, child, lo, hi, perm, slack,
+                    walls, use_walls, F, cv, use_index, nbox, child, lo, hi, perm, nown, slack,
                     n_obstacles):  # pragma: no cover - compiled
     """Whole evaluation of line-encoded paths: y' values X (N, m) on lines at xs (m+2,).
 
@@ -672,7 +695,7 @@ def _encoded_kernel(X, xs, origin, target, u, nrm, alpha, verts, offsets, owner,
         Wi[m + 1, 1] = target[1]
         if use_index:
             c, d = _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls,
-                                       True, nbox, child, lo, hi, perm, slack, stamp,
+                                       True, nbox, child, lo, hi, perm, nown, slack, stamp,
                                        i * (m + 2))
         else:
             c, d = _path_cv_dist(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, True)
@@ -683,7 +706,7 @@ def _encoded_kernel(X, xs, origin, target, u, nrm, alpha, verts, offsets, owner,
 
 
 _NO_INDEX = (np.zeros((1, 4)), np.full(1, -1, np.int64), np.zeros(1, np.int64),
-             np.zeros(1, np.int64), np.zeros(0, np.int64), 0.0)
+             np.zeros(1, np.int64), np.zeros(0, np.int64), np.full(1, -1, np.int64), 0.0)
 
 
 def _kernel_args(parts: ConvexParts, tol: float | None, index: bool | None) -> tuple:
@@ -781,3 +804,5 @@ def segment_collisions_and_clearance(
     B = np.asarray(B, dtype=np.float64)
     return path_collisions_and_clearance(np.stack([A, B], axis=1), parts, None, tol, clearance,
                                          index)
+
+

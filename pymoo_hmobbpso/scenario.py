@@ -1,11 +1,16 @@
-"""The workspace model: start, target, polygonal obstacles and the workspace bounds.
+"""The workspace model: start, target, polygonal obstacles (holes allowed) and the bounds.
 
 A :class:`Scenario` validates what the user gives (every bad item raises a
 :class:`ScenarioError` that names it), keeps the obstacles exactly as given in
-``.obstacles``, and derives what the evaluator needs: the effective obstacles
-(inflated by the robot radius, holes filled) and their convex parts, each tagged with
-the index of the obstacle it belongs to, so that a collision still counts once per
-obstacle as the user gave it.
+``.obstacles`` (the outer rings) and ``.holes``, and derives what the evaluator needs:
+the effective obstacles (inflated by the robot radius) and their convex parts, each
+tagged with the index of the obstacle it belongs to, so that a collision still counts
+once per obstacle as the user gave it.
+
+Maps from elsewhere come in through :meth:`Scenario.from_occupancy_grid` (ROS
+``map_server`` YAML or an image), :meth:`Scenario.from_geojson` and
+:meth:`Scenario.from_wkt` (see :mod:`pymoo_hmobbpso.importers`); :meth:`Scenario.load`
+picks the reader from the file name.
 """
 
 from __future__ import annotations
@@ -23,28 +28,55 @@ import shapely
 from shapely.geometry import LinearRing, Polygon, box
 from shapely.validation import explain_validity
 
-from pymoo_hmobbpso.errors import (
-    ScenarioError,
-)
-from pymoo_hmobbpso.geometry import TOUCH_TOL, ConvexParts, convex_decomposition
+from pymoo_hmobbpso.errors import ScenarioError
+from pymoo_hmobbpso.geometry import ConvexParts, convex_decomposition, touch_tolerance
 
-FORMAT_VERSION = 1
+#: Version of the scenario file format written by :meth:`Scenario.to_dict` (2: holes).
+FORMAT_VERSION = 2
+#: Largest coordinate magnitude accepted (bounds, start, target, vertices, radius).
+COORD_LIMIT = 1e9
+#: Smallest workspace side accepted; a side must also be >= 1e-4 x the largest |bound|.
+MIN_EXTENT = 1e-6
+#: Largest scenario, GeoJSON or WKT file read (bytes).
+MAX_FILE_BYTES = 64 * 2**20
 
-__all__ = ["Scenario", "ScenarioError", "FORMAT_VERSION"]
+__all__ = ["Scenario", "ScenarioError", "FORMAT_VERSION", "COORD_LIMIT", "MIN_EXTENT",
+           "MAX_FILE_BYTES"]
 
+
+def _plain(p: Any) -> tuple[float, ...]:
+    """A point as a tuple of plain floats (prints ``(10.0, 5.0)``, not ``np.float64``)."""
+    return tuple(float(x) for x in np.asarray(p, dtype=float).ravel())
+
+
+def _in_range(v: np.ndarray, what: str) -> None:
+    big = float(np.abs(v).max(initial=0.0))
+    if big > COORD_LIMIT:
+        raise ScenarioError(
+            f"{what} has a coordinate of magnitude {big:.3g}; coordinates must lie within "
+            f"+-{COORD_LIMIT:g} (rescale or shift the map)")
 
 
 def _finite_vector(value: Any, n: int, what: str, form: str, item: str) -> np.ndarray:
     """``value`` as a finite float array of shape (n,), or a ScenarioError naming ``what``."""
     try:
         v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ScenarioError(f"{what} must be {form}, got {value!r}") from exc
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise ScenarioError(f"{what} must be {form}, got {_short(value)}") from exc
     if v.shape != (n,):
-        raise ScenarioError(f"{what} must be {form}, got {value!r}")
+        raise ScenarioError(f"{what} must be {form}, got {_short(value)}")
     if not np.all(np.isfinite(v)):
-        raise ScenarioError(f"{what} has a non-finite {item} (NaN or inf): {value!r}")
+        raise ScenarioError(f"{what} has a non-finite {item} (NaN or inf): {_short(value)}")
+    _in_range(v, what)
     return v
+
+
+def _short(value: Any, limit: int = 80) -> str:
+    try:
+        text = repr(value)
+    except (ValueError, RecursionError):  # a 5000-digit int, a deep list
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
 def _as_point(value: Any, what: str) -> np.ndarray:
@@ -54,7 +86,7 @@ def _as_point(value: Any, what: str) -> np.ndarray:
 def _as_ring(value: Any, what: str) -> np.ndarray:
     try:
         v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise ScenarioError(f"{what} must be a list of (x, y) vertices: {exc}") from exc
     if v.ndim != 2 or v.shape[1] != 2:
         raise ScenarioError(
@@ -62,6 +94,7 @@ def _as_ring(value: Any, what: str) -> np.ndarray:
         )
     if not np.all(np.isfinite(v)):
         raise ScenarioError(f"{what} has a non-finite coordinate (NaN or inf)")
+    _in_range(v, what)
     if len(v) > 1 and np.array_equal(v[0], v[-1]):
         v = v[:-1]  # an explicitly closed ring
     # drop consecutive duplicates, they carry no geometry
@@ -74,21 +107,58 @@ def _as_ring(value: Any, what: str) -> np.ndarray:
     return v
 
 
-def _polygon_from_vertices(v: np.ndarray, what: str) -> Polygon:
-    ring = LinearRing(v)
-    poly = Polygon(ring)
+def _check_ring(v: np.ndarray, what: str) -> Polygon:
+    """The ring as a polygon, after the zero-area and simplicity checks (O(n) memory)."""
     d = v - v[0]
     scale = float(np.abs(d).max()) ** 2
-    if np.abs(d[:, 0, None] * d[None, :, 1] - d[:, 1, None] * d[None, :, 0]).max() <= 1e-14 * scale:
+    far = d[int(np.argmax(np.abs(d).max(axis=1)))]  # the vertex farthest from v[0]
+    if np.abs(far[0] * d[:, 1] - far[1] * d[:, 0]).max() <= 1e-14 * scale:
         raise ScenarioError(f"{what} has zero area (its vertices are collinear)")
-    if not ring.is_simple or not poly.is_valid or poly.area <= 0.0:
+    poly = Polygon(v)
+    # a hole-free polygon is valid iff its ring is simple; GEOS decides that 10x faster
+    # than full validity on big non-convex rings
+    if not LinearRing(v).is_simple or poly.area <= 0.0:
         reason = explain_validity(poly) if not poly.is_valid else "its boundary crosses itself"
         raise ScenarioError(f"{what} is not a simple polygon: self-intersecting ring ({reason})")
     return poly
 
 
+def _polygon(shell: np.ndarray, holes: list[np.ndarray], what: str) -> Polygon:
+    outer = _check_ring(shell, what)
+    if not holes:
+        return outer
+    for j, h in enumerate(holes):
+        hp = _check_ring(h, f"{what} hole {j}")
+        if not outer.covers(hp):
+            raise ScenarioError(f"{what} hole {j} is not inside the obstacle's outer ring")
+    poly = Polygon(shell, holes)
+    if not poly.is_valid:
+        raise ScenarioError(f"{what} is not a valid polygon with holes: "
+                            f"{explain_validity(poly)} (holes must not overlap each other)")
+    if poly.area <= 0.0:
+        raise ScenarioError(f"{what} has zero area (its holes cover it)")
+    return poly
+
+
+def _split_obstacle(o: Any, what: str) -> tuple[Any, list]:
+    """(shell, holes) of an obstacle given as vertices, a dict or a shapely Polygon."""
+    if isinstance(o, Polygon):
+        if o.is_empty:
+            raise ScenarioError(f"{what} is an empty polygon")
+        return (np.asarray(o.exterior.coords),
+                [np.asarray(r.coords) for r in o.interiors])
+    if isinstance(o, dict):
+        if "vertices" not in o:
+            raise ScenarioError(f"{what} has no 'vertices' key")
+        holes = o.get("holes", [])
+        if isinstance(holes, (str, bytes)) or not isinstance(holes, Iterable):
+            raise ScenarioError(f"{what}: 'holes' must be a list of rings")
+        return o["vertices"], list(holes)
+    return o, []
+
+
 class Scenario:
-    """A 2-D workspace: start ``S``, target ``T``, simple-polygon obstacles and bounds.
+    """A 2-D workspace: start ``S``, target ``T``, polygon obstacles and bounds.
 
     Parameters
     ----------
@@ -96,7 +166,8 @@ class Scenario:
         ``(x, y)`` of the robot's start and target (robot centre when ``robot_radius > 0``).
     obstacles
         A sequence of polygons, each a sequence of ``(x, y)`` vertices (either orientation;
-        convex or not; a repeated closing vertex is allowed).
+        convex or not; a repeated closing vertex is allowed), a dict ``{"vertices": ring,
+        "holes": [ring, ...]}`` or a shapely ``Polygon`` (holes kept).
     bounds
         ``(xmin, ymin, xmax, ymax)`` of the rectangular workspace.
     robot_radius
@@ -104,13 +175,17 @@ class Scenario:
         centre of a disc-shaped robot.
     name
         Optional name, used in plots and reports.
+
+    Coordinates must lie within +-:data:`COORD_LIMIT`; each side of the bounds must be at
+    least :data:`MIN_EXTENT` and 1e-4 of the largest |bound|. The touch tolerance is
+    ``tol = 1e-9 * extent / 100`` (``extent`` the longer side): 1e-9 on a 100-unit map.
     """
 
     def __init__(
         self,
         start: Sequence[float],
         target: Sequence[float],
-        obstacles: Iterable[Sequence[Sequence[float]]],
+        obstacles: Iterable[Any],
         bounds: Sequence[float] = (0.0, 0.0, 100.0, 100.0),
         robot_radius: float = 0.0,
         name: str | None = None,
@@ -121,8 +196,9 @@ class Scenario:
         self.bounds = self._check_bounds(bounds)
         try:
             r = float(robot_radius)
-        except (TypeError, ValueError) as exc:
-            raise ScenarioError(f"robot_radius must be a number, got {robot_radius!r}") from exc
+        except (TypeError, ValueError, OverflowError) as exc:
+            raise ScenarioError(
+                f"robot_radius must be a number, got {_short(robot_radius)}") from exc
         if not math.isfinite(r) or r < 0:
             raise ScenarioError(f"robot_radius must be finite and >= 0, got {robot_radius!r}")
         size = max(self.bounds[2] - self.bounds[0], self.bounds[3] - self.bounds[1])
@@ -131,12 +207,23 @@ class Scenario:
                 f"robot_radius {r:g} is not smaller than the workspace ({size:g} across)"
             )
         self.robot_radius = r
+        #: Touch tolerance of the evaluator, relative to the workspace's size.
+        self.tol = touch_tolerance(size)
+        #: The occupancy grid a map was made from (drawn under the polygons), or None.
+        self.grid: Any = None
 
-        if isinstance(obstacles, (str, bytes)) or not isinstance(obstacles, Iterable):
+        if isinstance(obstacles, (str, bytes, Polygon)) or not isinstance(obstacles, Iterable):
             raise ScenarioError("obstacles must be a list of polygons (lists of (x, y) vertices)")
-        rings = [_as_ring(o, f"obstacle {k}") for k, o in enumerate(obstacles)]
-        self.obstacles: list[np.ndarray] = rings
-        self._given = [_polygon_from_vertices(v, f"obstacle {k}") for k, v in enumerate(rings)]
+        shells, holes = [], []
+        for k, o in enumerate(obstacles):
+            shell, hs = _split_obstacle(o, f"obstacle {k}")
+            shells.append(_as_ring(shell, f"obstacle {k}"))
+            holes.append([_as_ring(h, f"obstacle {k} hole {j}") for j, h in enumerate(hs)])
+        self.obstacles: list[np.ndarray] = shells
+        #: Holes of each obstacle (lists of rings; empty for a simple polygon).
+        self.holes: list[list[np.ndarray]] = holes
+        self._given = [_polygon(v, h, f"obstacle {k}")
+                       for k, (v, h) in enumerate(zip(shells, holes, strict=True))]
         area = box(*self.bounds)
         for k, poly in enumerate(self._given):
             if not poly.intersects(area) or poly.intersection(area).area <= 0:
@@ -148,8 +235,8 @@ class Scenario:
         self.target = _as_point(target, "target")
         for label, p in (("start", self.start), ("target", self.target)):
             self._check_free(label, p)
-        if np.allclose(self.start, self.target, rtol=0, atol=TOUCH_TOL):
-            raise ScenarioError(f"start and target are the same point {tuple(self.start)}")
+        if np.allclose(self.start, self.target, rtol=0, atol=self.tol):
+            raise ScenarioError(f"start and target are the same point {_plain(self.start)}")
 
     # ------------------------------------------------------------------ validation
     @staticmethod
@@ -157,51 +244,56 @@ class Scenario:
         b = _finite_vector(bounds, 4, "bounds", "(xmin, ymin, xmax, ymax)", "value")
         if not (b[0] < b[2] and b[1] < b[3]):
             raise ScenarioError(
-                f"bounds must satisfy xmin < xmax and ymin < ymax, got {tuple(b.tolist())}"
+                f"bounds must satisfy xmin < xmax and ymin < ymax, got {_plain(b)}"
             )
+        side = float(min(b[2] - b[0], b[3] - b[1]))
+        need = max(MIN_EXTENT, 1e-4 * float(np.abs(b).max()))
+        if side < need:
+            raise ScenarioError(
+                f"bounds {_plain(b)} are {side:.3g} across; a side must be at least {need:.3g} "
+                f"({MIN_EXTENT:g} and 1e-4 of the largest coordinate)")
         return tuple(float(x) for x in b)  # type: ignore[return-value]
 
     def _check_free(self, label: str, p: np.ndarray) -> None:
         x0, y0, x1, y1 = self.bounds
         if not (x0 <= p[0] <= x1 and y0 <= p[1] <= y1):
             raise ScenarioError(
-                f"{label} {tuple(p.tolist())} is outside the workspace bounds {self.bounds}"
+                f"{label} {_plain(p)} is outside the workspace bounds {self.bounds}"
             )
         pt = shapely.Point(p)
         for k, poly in enumerate(self.effective_polygons):
             d = poly.distance(pt)
-            if d <= TOUCH_TOL:
+            if d <= self.tol:
                 where = "inside" if poly.contains(pt) else "on the boundary of"
                 inflated = " (inflated by the robot radius)" if self.robot_radius > 0 else ""
-                raise ScenarioError(
-                    f"{label} {tuple(p.tolist())} is {where} obstacle {k}{inflated}"
-                )
+                raise ScenarioError(f"{label} {_plain(p)} is {where} obstacle {k}{inflated}")
 
     # ------------------------------------------------------------------ derived geometry
     @cached_property
     def polygons(self) -> list[Polygon]:
-        """The obstacles as shapely polygons, exactly as given (not inflated)."""
+        """The obstacles as shapely polygons, exactly as given (not inflated, holes kept)."""
         return list(self._given)
 
     @cached_property
     def effective_polygons(self) -> list[Polygon]:
-        """The obstacles the robot centre must avoid: inflated by ``robot_radius``, holes filled.
+        """The obstacles the robot centre must avoid: inflated by ``robot_radius``.
 
-        A hole can only appear when inflation closes a pocket; a path from outside can
-        neither enter nor see it, so filling it changes no collision and no distance.
+        The holes of an obstacle given with holes are kept (shrunk by the radius; a hole
+        narrower than the robot disappears). An obstacle given without holes has any hole
+        that inflation closes filled: a path from outside can neither enter nor see it.
         """
         out = []
         for poly in self._given:
             g = poly.buffer(self.robot_radius, quad_segs=16) if self.robot_radius > 0 else poly
             if g.geom_type == "MultiPolygon":  # cannot happen for a buffer >= 0, kept for safety
                 g = shapely.union_all(list(g.geoms)).convex_hull
-            out.append(Polygon(g.exterior))
+            out.append(g if len(poly.interiors) else Polygon(g.exterior))
         return out
 
     @cached_property
     def parts(self) -> ConvexParts:
         """Convex parts of the effective obstacles, packed for the evaluation kernels."""
-        return convex_decomposition(self.effective_polygons)
+        return convex_decomposition(self.effective_polygons, tol=self.tol)
 
     @property
     def n_obstacles(self) -> int:
@@ -224,55 +316,77 @@ class Scenario:
         d["start"] = self.start.tolist()
         d["target"] = self.target.tolist()
         d["robot_radius"] = self.robot_radius
-        d["obstacles"] = [v.tolist() for v in self.obstacles]
+        d["obstacles"] = [
+            {"vertices": v.tolist(), "holes": [h.tolist() for h in hs]} if hs else v.tolist()
+            for v, hs in zip(self.obstacles, self.holes, strict=True)
+        ]
         return d
+
+    @staticmethod
+    def _check_vertices(o: Any, what: str, source: str) -> None:
+        if not isinstance(o, list):
+            raise ScenarioError(f"{source}: {what} must be a list of [x, y] vertices")
+        for j, v in enumerate(o):
+            ok = isinstance(v, list) and len(v) == 2
+            ok = ok and all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in v)
+            if not ok:
+                raise ScenarioError(
+                    f"{source}: {what} vertex {j} must be [x, y] numbers, got {_short(v)}"
+                )
 
     @classmethod
     def from_dict(cls, data: Any, source: str = "scenario") -> Scenario:
         """Build a scenario from the dict of the file format; errors name the bad key."""
         if not isinstance(data, dict):
             raise ScenarioError(f"{source}: the top level must be a JSON object")
+        version = data.get("version", 1)
+        if isinstance(version, int) and not isinstance(version, bool) and \
+                version > FORMAT_VERSION:
+            raise ScenarioError(f"{source}: format version {version} is newer than this "
+                                f"package reads ({FORMAT_VERSION}); upgrade pymoo-hmobbpso")
         for key in ("start", "target", "obstacles"):
             if key not in data:
                 raise ScenarioError(f"{source}: missing key {key!r}")
         obstacles = data["obstacles"]
         if not isinstance(obstacles, list):
             raise ScenarioError(f"{source}: 'obstacles' must be a list of polygons")
-        polys = []
+        polys: list[Any] = []
         for k, o in enumerate(obstacles):
+            holes: list = []
             if isinstance(o, dict):
                 if "vertices" not in o:
                     raise ScenarioError(f"{source}: obstacle {k} has no 'vertices' key")
+                holes = o.get("holes", [])
+                if not isinstance(holes, list):
+                    raise ScenarioError(f"{source}: obstacle {k} 'holes' must be a list of "
+                                        f"rings")
                 o = o["vertices"]
-            if not isinstance(o, list):
-                raise ScenarioError(f"{source}: obstacle {k} must be a list of [x, y] vertices")
-            for j, v in enumerate(o):
-                ok = isinstance(v, list) and len(v) == 2
-                ok = ok and all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in v)
-                if not ok:
-                    raise ScenarioError(
-                        f"{source}: obstacle {k} vertex {j} must be [x, y] numbers, got {v!r}"
-                    )
-            polys.append(o)
+            cls._check_vertices(o, f"obstacle {k}", source)
+            for j, h in enumerate(holes):
+                cls._check_vertices(h, f"obstacle {k} hole {j}", source)
+            polys.append({"vertices": o, "holes": holes} if holes else o)
         for key in ("start", "target"):
             v = data[key]
             if not (isinstance(v, list) and len(v) == 2 and all(
                 isinstance(c, (int, float)) and not isinstance(c, bool) for c in v
             )):
-                raise ScenarioError(f"{source}: {key!r} must be [x, y] numbers, got {v!r}")
+                raise ScenarioError(f"{source}: {key!r} must be [x, y] numbers, got {_short(v)}")
         bounds = data.get("bounds", [0.0, 0.0, 100.0, 100.0])
         if not (isinstance(bounds, list) and len(bounds) == 4):
             raise ScenarioError(f"{source}: 'bounds' must be [xmin, ymin, xmax, ymax]")
         radius = data.get("robot_radius", 0.0)
         if not isinstance(radius, (int, float)) or isinstance(radius, bool):
-            raise ScenarioError(f"{source}: 'robot_radius' must be a number, got {radius!r}")
+            raise ScenarioError(f"{source}: 'robot_radius' must be a number, got {_short(radius)}")
         name = data.get("name")
         if name is not None and not isinstance(name, str):
             raise ScenarioError(f"{source}: 'name' must be a string")
+        description = data.get("description")
+        if description is not None and not isinstance(description, str):
+            raise ScenarioError(f"{source}: 'description' must be a string")
         try:
             return cls(
                 data["start"], data["target"], polys, bounds=bounds, robot_radius=radius,
-                name=name, description=data.get("description"),
+                name=name, description=description,
             )
         except ScenarioError as exc:
             raise ScenarioError(f"{source}: {exc}") from None
@@ -281,20 +395,7 @@ class Scenario:
     def from_file(cls, path: str | Path) -> Scenario:
         """Read a scenario JSON file (format: ``docs/scenario-format.md``)."""
         p = Path(path)
-        try:
-            text = p.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ScenarioError(f"cannot read scenario file {str(p)!r}: {exc.strerror}") from None
-        except UnicodeDecodeError as exc:
-            raise ScenarioError(
-                f"{p}: not a UTF-8 text file (byte {exc.start}: {exc.reason})"
-            ) from None
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ScenarioError(
-                f"{p}: not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"
-            ) from None
+        data = read_json(p, "scenario file")
         sc = cls.from_dict(data, source=str(p))
         if sc.name is None:
             sc.name = p.stem
@@ -306,6 +407,66 @@ class Scenario:
         p.write_text(json.dumps(self.to_dict(), indent=2) + "\n", encoding="utf-8")
         return p
 
+    def to_geojson(self) -> dict[str, Any]:
+        """The scenario as a GeoJSON FeatureCollection (planar x, y as coordinates).
+
+        One Polygon feature per obstacle (holes as inner rings; ``role: "obstacle"``), the
+        start and target as Point features (``role: "start"``/``"target"``), the bounds as
+        the collection's ``bbox``; :meth:`from_geojson` reads it back.
+        """
+        feats: list[dict[str, Any]] = []
+        for k, (v, hs) in enumerate(zip(self.obstacles, self.holes, strict=True)):
+            rings = [np.vstack([r, r[:1]]).tolist() for r in (v, *hs)]
+            feats.append({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": rings},
+                          "properties": {"role": "obstacle", "index": k}})
+        for role, p in (("start", self.start), ("target", self.target)):
+            feats.append({"type": "Feature", "geometry": {"type": "Point",
+                                                           "coordinates": p.tolist()},
+                          "properties": {"role": role}})
+        out: dict[str, Any] = {"type": "FeatureCollection", "bbox": list(self.bounds),
+                               "features": feats,
+                               "properties": {"name": self.name,
+                                              "robot_radius": self.robot_radius}}
+        return out
+
+    # ------------------------------------------------------------------ importers
+    @classmethod
+    def from_occupancy_grid(cls, path: str | Path, start: Sequence[float] | None = None,
+                            target: Sequence[float] | None = None, robot_radius: float = 0.0,
+                            **options: Any) -> Scenario:
+        """A scenario from a ROS ``map_server`` YAML or an occupancy image (PGM, PNG).
+
+        See :func:`pymoo_hmobbpso.importers.grid.scenario_from_grid` for the options
+        (``resolution``, ``origin``, ``unknown``, ``tolerance``, ``min_speck_area``, ...)
+        and ``docs/real-maps.md`` for the coordinate, tolerance and speck rules.
+        """
+        from pymoo_hmobbpso.importers.grid import scenario_from_grid
+
+        return scenario_from_grid(path, start=start, target=target, robot_radius=robot_radius,
+                                  **options)
+
+    @classmethod
+    def from_geojson(cls, path_or_data: str | Path | dict, start: Sequence[float] | None = None,
+                     target: Sequence[float] | None = None, **options: Any) -> Scenario:
+        """A scenario from GeoJSON Polygon/MultiPolygon features (a file or a dict).
+
+        Coordinates are taken as planar; data that looks like longitude/latitude is refused
+        unless ``coordinates="planar"`` (see :func:`pymoo_hmobbpso.importers.vector.scenario_from_geojson`).
+        """
+        from pymoo_hmobbpso.importers.vector import scenario_from_geojson
+
+        return scenario_from_geojson(path_or_data, start=start, target=target, **options)
+
+    @classmethod
+    def from_wkt(cls, text_or_path: str | Path, start: Sequence[float],
+                 target: Sequence[float], **options: Any) -> Scenario:
+        """A scenario from WKT (a string or a ``.wkt`` file): Polygon, MultiPolygon or a
+        GeometryCollection of them."""
+        from pymoo_hmobbpso.importers.vector import scenario_from_wkt
+
+        return scenario_from_wkt(text_or_path, start=start, target=target, **options)
+
+    # ------------------------------------------------------------------ built-ins
     @staticmethod
     def _builtin_dir() -> Path:
         packaged = resources.files("pymoo_hmobbpso") / "problems"
@@ -316,7 +477,8 @@ class Scenario:
     @classmethod
     def builtin_names(cls) -> list[str]:
         """Names of the maps shipped with the package (the files in ``problems/``)."""
-        return sorted(p.stem for p in cls._builtin_dir().glob("*.json"))
+        d = cls._builtin_dir()
+        return sorted({p.stem for p in d.glob("*.json")} | {p.stem for p in d.glob("*.yaml")})
 
     @classmethod
     def builtin(cls, name: str) -> Scenario:
@@ -326,39 +488,80 @@ class Scenario:
             raise ScenarioError(
                 f"unknown built-in scenario {name!r}; known: {', '.join(names) or '(none)'}"
             )
-        return cls.from_file(cls._builtin_dir() / f"{name}.json")
+        path = cls._builtin_dir() / f"{name}.json"
+        if path.exists():
+            return cls.from_file(path)
+        return cls.from_occupancy_grid(cls._builtin_dir() / f"{name}.yaml")
+
+    #: File name endings :meth:`load` reads as occupancy grids, GeoJSON and WKT.
+    GRID_SUFFIXES = (".yaml", ".yml", ".pgm", ".png")
+    GEOJSON_SUFFIXES = (".geojson",)
+    WKT_SUFFIXES = (".wkt",)
 
     @classmethod
-    def load(cls, name_or_path: str | Path) -> Scenario:
-        """A built-in name or a path to a scenario file (what the command line accepts)."""
+    def load(cls, name_or_path: str | Path, start: Sequence[float] | None = None,
+             target: Sequence[float] | None = None, **options: Any) -> Scenario:
+        """A built-in name or a path to a scenario, grid (YAML/PGM/PNG), GeoJSON or WKT
+        file (what the command line accepts). ``start`` / ``target`` replace the map's (and
+        are needed where the file has none); ``options`` go to the importer."""
         s = str(name_or_path)
+        suffix = Path(s).suffix.lower()
         if s in cls.builtin_names():
-            return cls.builtin(s)
-        if s.endswith(".json") or Path(s).exists():
-            return cls.from_file(s)
-        raise ScenarioError(
-            f"{s!r} is neither a built-in scenario nor a file; "
-            f"known built-ins: {', '.join(cls.builtin_names())}"
-        )
+            sc = cls.builtin(s)
+        elif suffix in cls.GRID_SUFFIXES:
+            return cls.from_occupancy_grid(s, start=start, target=target, **options)
+        elif suffix in cls.GEOJSON_SUFFIXES:
+            return cls.from_geojson(s, start=start, target=target, **options)
+        elif suffix in cls.WKT_SUFFIXES:
+            if start is None or target is None:
+                raise ScenarioError(f"{s}: a WKT file holds no start and target; give both")
+            return cls.from_wkt(s, start=start, target=target, **options)
+        elif suffix == ".json" or Path(s).exists():
+            data = read_json(Path(s), "scenario file")
+            if isinstance(data, dict) and data.get("type") in ("FeatureCollection", "Feature",
+                                                               "Polygon", "MultiPolygon"):
+                return cls.from_geojson(data, start=start, target=target,
+                                        source=s, **options)
+            sc = cls.from_dict(data, source=s)
+            if sc.name is None:
+                sc.name = Path(s).stem
+        else:
+            raise ScenarioError(
+                f"{s!r} is neither a built-in scenario nor a file; "
+                f"known built-ins: {', '.join(cls.builtin_names())}"
+            )
+        if start is not None or target is not None:
+            sc = sc.with_endpoints(start, target)
+        return sc
 
     # ------------------------------------------------------------------ misc
+    def _obstacle_args(self) -> list[Any]:
+        return [{"vertices": v, "holes": hs} if hs else v
+                for v, hs in zip(self.obstacles, self.holes, strict=True)]
+
+    def _copy(self, **kw: Any) -> Scenario:
+        args = dict(start=self.start, target=self.target, obstacles=self._obstacle_args(),
+                    bounds=self.bounds, robot_radius=self.robot_radius, name=self.name,
+                    description=self.description)
+        args.update(kw)
+        sc = Scenario(**args)
+        sc.grid = self.grid
+        return sc
+
     def with_radius(self, robot_radius: float) -> Scenario:
         """A copy with another robot radius."""
-        return Scenario(self.start, self.target, self.obstacles, self.bounds, robot_radius,
-                        self.name, self.description)
+        return self._copy(robot_radius=robot_radius)
 
     def with_endpoints(self, start: Sequence[float] | None = None,
                        target: Sequence[float] | None = None) -> Scenario:
         """A copy with another start and/or target (validated like a new scenario)."""
-        return Scenario(self.start if start is None else start,
-                        self.target if target is None else target,
-                        self.obstacles, self.bounds, self.robot_radius, self.name,
-                        self.description)
+        return self._copy(start=self.start if start is None else start,
+                          target=self.target if target is None else target)
 
     def __repr__(self) -> str:
         nm = f"{self.name!r}, " if self.name else ""
-        return (f"Scenario({nm}start={tuple(self.start.tolist())}, "
-                f"target={tuple(self.target.tolist())}, {self.n_obstacles} obstacles, "
+        return (f"Scenario({nm}start={_plain(self.start)}, "
+                f"target={_plain(self.target)}, {self.n_obstacles} obstacles, "
                 f"bounds={self.bounds}, robot_radius={self.robot_radius})")
 
     def __eq__(self, other: object) -> bool:
@@ -367,3 +570,50 @@ class Scenario:
         return self.to_dict() == other.to_dict()
 
     __hash__ = None  # type: ignore[assignment]
+
+
+# ---------------------------------------------------------------------- reading files
+def read_bytes(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> bytes:
+    """The file's bytes, or a ScenarioError naming it (unreadable, or over ``max_bytes``)."""
+    try:
+        size = path.stat().st_size
+        if size > max_bytes:
+            raise ScenarioError(f"{path}: {what} is {size:,} bytes, over the limit of "
+                                f"{max_bytes:,} bytes")
+        with path.open("rb") as fh:
+            data = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise ScenarioError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
+    if len(data) > max_bytes:
+        raise ScenarioError(f"{path}: {what} is over the limit of {max_bytes:,} bytes")
+    return data
+
+
+def read_text(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> str:
+    """The file as UTF-8 text, or a ScenarioError naming it."""
+    data = read_bytes(path, what, max_bytes)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not a UTF-8 text file (byte {exc.start}: {exc.reason})"
+                            ) from None
+
+
+def parse_json(text: str, source: str) -> Any:
+    """JSON text as Python data; every failure (syntax, 20,000 nested arrays, a number
+    of 5,000 digits) a ScenarioError naming ``source``."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ScenarioError(
+            f"{source}: not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"
+        ) from None
+    except RecursionError:
+        raise ScenarioError(f"{source}: not a usable JSON file (nested too deeply)") from None
+    except ValueError as exc:  # e.g. an integer beyond Python's digit limit
+        raise ScenarioError(f"{source}: not a usable JSON file ({exc})") from None
+
+
+def read_json(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> Any:
+    """A JSON file (UTF-8, at most ``max_bytes``) as Python data, or a ScenarioError."""
+    return parse_json(read_text(path, what, max_bytes), str(path))

@@ -1,0 +1,241 @@
+"""GeoJSON and WKT in: Polygon and MultiPolygon geometries (holes kept) as obstacles.
+
+Projection rule: coordinates are taken as planar x, y in the workspace's units. GeoJSON
+(RFC 7946) normally holds longitude/latitude in degrees, which a path planner cannot use
+as metres, so data that looks like it is refused with a :class:`ScenarioError`:
+
+- a ``crs`` member naming a geographic system (EPSG:4326, OGC CRS84, EPSG:4269, EPSG:4258), or
+- no ``crs`` and every coordinate inside [-180, 180] x [-90, 90] with the data less than
+  one unit across (a building in degrees).
+
+Project such data to a metric system first (e.g. ``ogr2ogr -t_srs EPSG:32633``), or pass
+``coordinates="planar"`` if the numbers already are planar. A ``crs`` naming any other
+system is accepted as planar. Files written by :meth:`Scenario.to_geojson` say
+``"coordinates": "planar"`` in their ``properties``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+from shapely.errors import GEOSException
+from shapely.geometry import GeometryCollection, MultiPolygon, Polygon
+
+from pymoo_hmobbpso.errors import ScenarioError
+from pymoo_hmobbpso.scenario import Scenario, read_json, read_text
+
+__all__ = ["scenario_from_geojson", "scenario_from_wkt", "GEOGRAPHIC_CRS"]
+
+#: ``crs`` names read as longitude/latitude.
+GEOGRAPHIC_CRS = ("4326", "crs84", "4269", "4258", "wgs84", "wgs 84")
+
+
+def _ring(value: Any, what: str) -> list[list[float]]:
+    if not isinstance(value, list) or len(value) < 4:
+        raise ScenarioError(f"{what} must be a closed ring of at least 4 positions")
+    out = []
+    for j, pos in enumerate(value):
+        ok = isinstance(pos, list) and 2 <= len(pos) <= 3 and all(
+            isinstance(c, (int, float)) and not isinstance(c, bool) for c in pos)
+        if not ok:
+            raise ScenarioError(f"{what} position {j} must be [x, y] numbers, got "
+                                f"{str(pos)[:60]}")
+        out.append([pos[0], pos[1]])
+    return out
+
+
+def _polygon(coords: Any, what: str) -> dict[str, Any]:
+    if not isinstance(coords, list) or not coords:
+        raise ScenarioError(f"{what} must be a list of rings (outer ring first)")
+    rings = [_ring(r, f"{what} ring {k}") for k, r in enumerate(coords)]
+    return {"vertices": rings[0], "holes": rings[1:]}
+
+
+def _geometry(g: Any, what: str, obstacles: list, points: dict, role: Any, depth: int = 0
+              ) -> None:
+    if not isinstance(g, dict) or "type" not in g:
+        raise ScenarioError(f"{what} is not a GeoJSON geometry")
+    kind = g["type"]
+    if kind == "Polygon":
+        obstacles.append(_polygon(g.get("coordinates"), what))
+    elif kind == "MultiPolygon":
+        cs = g.get("coordinates")
+        if not isinstance(cs, list):
+            raise ScenarioError(f"{what}: MultiPolygon coordinates must be a list of polygons")
+        for k, c in enumerate(cs):
+            obstacles.append(_polygon(c, f"{what} polygon {k}"))
+    elif kind == "GeometryCollection" and depth < 8:
+        gs = g.get("geometries")
+        if not isinstance(gs, list):
+            raise ScenarioError(f"{what}: 'geometries' must be a list")
+        for k, sub in enumerate(gs):
+            _geometry(sub, f"{what} geometry {k}", obstacles, points, None, depth + 1)
+    elif kind == "Point" and role in ("start", "target"):
+        c = g.get("coordinates")
+        if not (isinstance(c, list) and len(c) in (2, 3)):
+            raise ScenarioError(f"{what}: a Point's coordinates must be [x, y]")
+        points[role] = c[:2]
+    else:
+        raise ScenarioError(
+            f"{what}: geometry type {str(kind)[:40]!r} is not supported (Polygon, "
+            f"MultiPolygon, GeometryCollection; Point features with role start/target)")
+
+
+def _crs_name(data: dict) -> str | None:
+    crs = data.get("crs")
+    if isinstance(crs, dict):
+        props = crs.get("properties")
+        if isinstance(props, dict) and isinstance(props.get("name"), str):
+            return props["name"]
+    if isinstance(crs, str):
+        return crs
+    return None
+
+
+def _check_projection(data: dict, xy: np.ndarray, coordinates: str, source: str) -> None:
+    if coordinates == "planar":
+        return
+    if coordinates != "auto":
+        raise ScenarioError(f"coordinates must be 'auto' or 'planar', got {coordinates!r}")
+    props = data.get("properties")
+    if isinstance(props, dict) and props.get("coordinates") == "planar":
+        return
+    name = _crs_name(data)
+    hint = ("project it to a metric coordinate system first (e.g. ogr2ogr -t_srs EPSG:<UTM "
+            "zone>), or pass coordinates='planar' (hmobbpso import --planar) if the numbers "
+            "are planar already")
+    if name is not None:
+        low = name.lower().replace("::", ":")
+        if any(low.endswith(g) or f":{g}" in low for g in GEOGRAPHIC_CRS):
+            raise ScenarioError(f"{source}: the data is in longitude/latitude (crs {name!r}); "
+                                f"{hint}")
+        return
+    if len(xy) and np.all(np.abs(xy[:, 0]) <= 180) and np.all(np.abs(xy[:, 1]) <= 90):
+        span = np.ptp(xy, axis=0)
+        if span.max() < 1.0:
+            raise ScenarioError(
+                f"{source}: the coordinates look like longitude/latitude (all within "
+                f"[-180, 180] x [-90, 90], {span.max():.3g} units across); {hint}")
+
+
+def _bounds(obstacles: list, points: list, pad: float = 0.05) -> tuple[float, ...]:
+    xy = np.array([p for o in obstacles for p in o["vertices"]] + list(points), dtype=float)
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    m = max(float((hi - lo).max()) * pad, 1e-6)
+    return (lo[0] - m, lo[1] - m, hi[0] + m, hi[1] + m)
+
+
+def _build(obstacles: list, start: Any, target: Any, bounds: Any, robot_radius: float,
+           name: str | None, source: str, description: str | None = None) -> Scenario:
+    for key, v in (("start", start), ("target", target)):
+        if v is None:
+            raise ScenarioError(f"{source}: no {key} given (and no Point feature with role "
+                                f"{key!r})")
+    if bounds is None:
+        try:
+            bounds = _bounds(obstacles, [list(start), list(target)])
+        except (TypeError, ValueError, OverflowError):
+            bounds = None  # the Scenario reports the bad endpoint
+    try:
+        return Scenario(start, target, obstacles, bounds=bounds if bounds is not None else
+                        (0.0, 0.0, 100.0, 100.0), robot_radius=robot_radius, name=name,
+                        description=description)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{source}: {exc}") from None
+
+
+def scenario_from_geojson(path_or_data: str | Path | dict, start: Sequence[float] | None = None,
+                          target: Sequence[float] | None = None,
+                          bounds: Sequence[float] | None = None,
+                          robot_radius: float | None = None, coordinates: str = "auto",
+                          name: str | None = None, source: str | None = None) -> Scenario:
+    """A scenario from a GeoJSON FeatureCollection, Feature or geometry.
+
+    Every Polygon (and each polygon of a MultiPolygon) is one obstacle, inner rings its
+    holes. Point features with ``properties.role`` ``"start"``/``"target"`` give the
+    endpoints when ``start``/``target`` are not passed; ``bounds`` defaults to the
+    collection's ``bbox``, else the data's box with a 5 % margin. See the module docstring
+    for the projection rule.
+    """
+    if isinstance(path_or_data, dict):
+        data, src = path_or_data, source or "GeoJSON"
+        stem = None
+    else:
+        p = Path(path_or_data)
+        data, src, stem = read_json(p, "GeoJSON file"), source or str(p), p.stem
+    if not isinstance(data, dict) or "type" not in data:
+        raise ScenarioError(f"{src}: not a GeoJSON object (no 'type')")
+    obstacles: list = []
+    points: dict = {}
+    if data["type"] == "FeatureCollection":
+        feats = data.get("features")
+        if not isinstance(feats, list):
+            raise ScenarioError(f"{src}: 'features' must be a list")
+    elif data["type"] == "Feature":
+        feats = [data]
+    else:
+        feats = [{"type": "Feature", "geometry": data, "properties": {}}]
+    for k, f in enumerate(feats):
+        if not isinstance(f, dict) or f.get("type") != "Feature":
+            raise ScenarioError(f"{src}: feature {k} is not a GeoJSON Feature")
+        props = f.get("properties") if isinstance(f.get("properties"), dict) else {}
+        if f.get("geometry") is None:
+            raise ScenarioError(f"{src}: feature {k} has no geometry")
+        _geometry(f["geometry"], f"{src}: feature {k}", obstacles, points, props.get("role"))
+    xy = np.array([p for o in obstacles for r in [o["vertices"], *o["holes"]] for p in r]
+                  + list(points.values()), dtype=float).reshape(-1, 2)
+    _check_projection(data, xy, coordinates, src)
+    props = data.get("properties") if isinstance(data.get("properties"), dict) else {}
+    if bounds is None and isinstance(data.get("bbox"), list) and len(data["bbox"]) == 4:
+        bounds = data["bbox"]
+    r = robot_radius if robot_radius is not None else props.get("robot_radius", 0.0)
+    nm = name if name is not None else (props.get("name") if isinstance(props.get("name"), str)
+                                         else stem)
+    return _build(obstacles, start if start is not None else points.get("start"),
+                  target if target is not None else points.get("target"), bounds,
+                  r if r is not None else 0.0, nm, src)
+
+
+def _wkt_obstacles(g: Any, source: str) -> list:
+    if isinstance(g, Polygon):
+        return [g]
+    if isinstance(g, (MultiPolygon, GeometryCollection)):
+        out = []
+        for k, sub in enumerate(g.geoms):
+            if not isinstance(sub, (Polygon, MultiPolygon)):
+                raise ScenarioError(f"{source}: geometry {k} is a {sub.geom_type}; only "
+                                    f"polygons can be obstacles")
+            out.extend(_wkt_obstacles(sub, source))
+        return out
+    raise ScenarioError(f"{source}: a {g.geom_type} is not an obstacle (Polygon, "
+                        f"MultiPolygon or a GeometryCollection of them)")
+
+
+def scenario_from_wkt(text_or_path: str | Path, start: Sequence[float],
+                      target: Sequence[float], bounds: Sequence[float] | None = None,
+                      robot_radius: float = 0.0, name: str | None = None) -> Scenario:
+    """A scenario from WKT text or a ``.wkt`` file (Polygon, MultiPolygon or a
+    GeometryCollection of them; holes kept). Coordinates are planar."""
+    s = str(text_or_path)
+    if isinstance(text_or_path, Path) or s.lower().endswith(".wkt") or (
+            "(" not in s and Path(s).exists()):
+        p = Path(s)
+        text, src, stem = read_text(p, "WKT file"), str(p), p.stem
+    else:
+        text, src, stem = s, "WKT", None
+    try:
+        g = shapely.from_wkt(text.strip())
+    except (GEOSException, ValueError) as exc:
+        raise ScenarioError(f"{src}: not valid WKT ({' '.join(str(exc).split())[:200]})"
+                            ) from None
+    if g is None or g.is_empty:
+        raise ScenarioError(f"{src}: the WKT holds no geometry")
+    polys = _wkt_obstacles(g, src)
+    obstacles = [{"vertices": np.asarray(p.exterior.coords).tolist(),
+                  "holes": [np.asarray(r.coords).tolist() for r in p.interiors]} for p in polys]
+    return _build(obstacles, start, target, bounds, robot_radius,
+                  name if name is not None else stem, src)
