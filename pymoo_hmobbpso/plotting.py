@@ -19,7 +19,9 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.colors import Normalize
+from matplotlib.patches import PathPatch
 from matplotlib.patches import Polygon as PolygonPatch
+from matplotlib.path import Path as MplPath
 from matplotlib.patches import Rectangle
 
 from pymoo_hmobbpso.problem import OBJECTIVES
@@ -44,6 +46,20 @@ INFLATED_EDGE = "#b05050"
 START_COLOR = "#1a9850"
 TARGET_COLOR = "#d73027"
 HIGHLIGHT_COLOR = "#ff00aa"
+
+
+def _ring_path(rings: list[np.ndarray]) -> MplPath:
+    """One compound path of an outer ring and its holes (holes wound the other way, so
+    matplotlib leaves them unfilled)."""
+    verts, codes = [], []
+    for k, r in enumerate(rings):
+        r = np.asarray(r, dtype=float)
+        signed = np.sum(r[:, 0] * np.roll(r[:, 1], -1) - np.roll(r[:, 0], -1) * r[:, 1])
+        if (signed > 0) == (k > 0):  # outer ring counter-clockwise, holes clockwise
+            r = r[::-1]
+        verts.extend([*r, r[0]])
+        codes.extend([MplPath.MOVETO] + [MplPath.LINETO] * (len(r) - 1) + [MplPath.CLOSEPOLY])
+    return MplPath(np.asarray(verts), codes)
 
 
 def objective_column(color_by: str | int) -> int:
@@ -92,15 +108,27 @@ def plot_scenario(
     x0, y0, x1, y1 = scenario.bounds
     ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, edgecolor="black", lw=1.0,
                            zorder=1))
-    for k, verts in enumerate(scenario.obstacles):
-        ax.add_patch(PolygonPatch(verts, closed=True, facecolor=OBSTACLE_FACE,
-                                  edgecolor=OBSTACLE_EDGE, lw=0.8, zorder=2,
-                                  label="obstacle" if k == 0 else None))
+    grid = getattr(scenario, "grid", None)
+    if grid is not None:  # the occupancy grid under the polygons: white free, grey unknown
+        ax.imshow(grid.image(), cmap="gray", vmin=0, vmax=255, extent=(
+            grid.extent[0], grid.extent[2], grid.extent[1], grid.extent[3]), origin="upper",
+            interpolation="nearest", alpha=0.55, zorder=0.5)
+    holes = getattr(scenario, "holes", [[] for _ in scenario.obstacles])
+    for k, (verts, hs) in enumerate(zip(scenario.obstacles, holes, strict=True)):
+        kw = dict(facecolor=OBSTACLE_FACE, edgecolor=OBSTACLE_EDGE, lw=0.8, zorder=2,
+                  alpha=0.8 if grid is not None else 1.0,
+                  label="obstacle" if k == 0 else None)
+        if hs:
+            ax.add_patch(PathPatch(_ring_path([verts, *hs]), **kw))
+        else:
+            ax.add_patch(PolygonPatch(verts, closed=True, **kw))
     if scenario.robot_radius > 0:
         for k, poly in enumerate(scenario.effective_polygons):
-            xy = np.asarray(poly.exterior.coords)
-            ax.plot(xy[:, 0], xy[:, 1], ls="--", lw=0.8, color=INFLATED_EDGE, zorder=2,
-                    label=f"inflated by r = {scenario.robot_radius:g}" if k == 0 else None)
+            for j, ring in enumerate([poly.exterior, *poly.interiors]):
+                xy = np.asarray(ring.coords)
+                ax.plot(xy[:, 0], xy[:, 1], ls="--", lw=0.8, color=INFLATED_EDGE, zorder=2,
+                        label=f"inflated by r = {scenario.robot_radius:g}"
+                        if k == 0 and j == 0 else None)
     if lines:
         if problem is None:
             from pymoo_hmobbpso.problem import PathPlanning

@@ -343,8 +343,10 @@ def _prepare_out(out: str) -> Path:
     return writable_folder(out, "output folder", CLIError)
 
 
-def _load_scenario(spec: str, robot_radius: float | None = None) -> Scenario:
-    scenario = Scenario.load(spec)
+def _load_scenario(spec: str, robot_radius: float | None = None,
+                   start: Sequence[float] | None = None,
+                   target: Sequence[float] | None = None) -> Scenario:
+    scenario = Scenario.load(spec, start=start, target=target)
     if robot_radius is not None and robot_radius != scenario.robot_radius:
         scenario = scenario.with_radius(robot_radius)
     return scenario
@@ -413,7 +415,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 def cmd_run(args: argparse.Namespace) -> int:
     """One optimisation with every setting on the command line."""
-    scenario = _load_scenario(args.scenario, args.robot_radius)
+    scenario = _load_scenario(args.scenario, args.robot_radius, args.start, args.target)
     return _run_and_report(scenario, args.algorithm, args.variant, args.F, args.n_gen,
                            args.pop_size, args.seed, args.n_lines, args.alpha, args.out,
                            quiet=args.quiet, reference=args.reference)
@@ -447,7 +449,7 @@ def _fmt_point(p: np.ndarray) -> str:
 
 def cmd_show(args: argparse.Namespace) -> int:
     """Draw one map (to a file with -o, else in a window)."""
-    scenario = _load_scenario(args.scenario, args.robot_radius)
+    scenario = _load_scenario(args.scenario, args.robot_radius, args.start, args.target)
     problem = _problem(scenario, args.n_lines, 1.0) if args.lines or args.reference else None
 
     def draw(ax: Any) -> None:
@@ -539,6 +541,13 @@ def _add_algorithm(p: argparse.ArgumentParser) -> None:
                    "(default rand/1; not for nsga2)")
 
 
+def _add_endpoints(p: argparse.ArgumentParser) -> None:
+    for key in ("start", "target"):
+        p.add_argument(f"--{key}", nargs=2, type=_float_in(-math.inf), default=None,
+                       metavar=("X", "Y"), help=f"{key} (replaces the map's; needed for a grid, "
+                       f"GeoJSON or WKT file without one)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``hmobbpso`` parser with every subcommand."""
     parser = _Parser(
@@ -579,6 +588,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "shortest path")
     p.add_argument("--robot-radius", type=_float_in(0.0), default=None, metavar="R",
                    help="robot radius (default: the map's)")
+    _add_endpoints(p)
     p.set_defaults(func=cmd_show)
 
     p = sub.add_parser("run", help="run one optimisation",
@@ -598,6 +608,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="safety degree exp(-A d) parameter (default 1)")
     p.add_argument("--robot-radius", type=_float_in(0.0), default=None, metavar="R",
                    help="inflate the obstacles by R (default: the map's radius)")
+    _add_endpoints(p)
     p.add_argument("--reference", action="store_true",
                    help="also compute the exact shortest and safest encoded paths and the true "
                    "shortest path, print and draw them")
@@ -626,6 +637,9 @@ def build_parser() -> argparse.ArgumentParser:
     from pymoo_hmobbpso.app.study_commands import add_commands
 
     add_commands(sub)
+    from pymoo_hmobbpso.app import import_command
+
+    import_command.add_command(sub)
     return parser
 
 
