@@ -1,0 +1,297 @@
+"""Occupancy grids, GeoJSON and WKT in: coordinates, conservative polygons, bad input."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from PIL import Image
+
+from pymoo_hmobbpso import Scenario, ScenarioError
+from pymoo_hmobbpso.app import cli
+from pymoo_hmobbpso.importers import (
+    OccupancyGrid,
+    floor_plan,
+    grid_polygons,
+    read_occupancy_grid,
+    scenario_from_grid,
+    write_occupancy_grid,
+)
+
+
+def _write_map(tmp_path, pixels, name="m", **yaml_keys):
+    img = tmp_path / f"{name}.pgm"
+    Image.fromarray(np.asarray(pixels, dtype=np.uint8)).save(img)
+    doc = {"image": img.name, "resolution": 0.5, "origin": [-2.0, 1.0, 0.0], "negate": 0,
+           "occupied_thresh": 0.65, "free_thresh": 0.196, **yaml_keys}
+    y = tmp_path / f"{name}.yaml"
+    y.write_text("\n".join(f"{k}: {json.dumps(v)}" for k, v in doc.items()) + "\n")
+    return y
+
+
+# ---------------------------------------------------------------------- coordinates
+def test_map_server_coordinates(tmp_path):
+    px = np.full((4, 6), 254)
+    px[0, 0] = 0  # top-left pixel occupied
+    px[3, 5] = 205  # bottom-right unknown
+    grid, _ = read_occupancy_grid(_write_map(tmp_path, px))
+    assert grid.extent == (-2.0, 1.0, 1.0, 3.0)
+    assert grid.occupied[0, 0] and grid.unknown[3, 5] and grid.free.sum() == 22
+    polys = grid_polygons(grid, tolerance=0)
+    boxes = sorted(tuple(p.bounds) for p in polys)
+    # row 0 is the top: the cell spans y in [1 + 3 * 0.5, 1 + 4 * 0.5]
+    assert boxes == [(-2.0, 2.5, -1.5, 3.0), (0.5, 1.0, 1.0, 1.5)]
+    assert grid.cell_of(-1.9, 2.9) == (0, 0) and grid.cell_of(0.9, 1.1) == (3, 5)
+    assert len(grid_polygons(grid, unknown="free", tolerance=0)) == 1
+
+
+def test_negate_thresholds_and_modes(tmp_path):
+    px = np.array([[0, 100, 128, 200, 254, 255]])
+    g, _ = read_occupancy_grid(_write_map(tmp_path, px))
+    # occ = (255 - p) / 255: 1.0, 0.61, 0.50, 0.22, 0.004, 0
+    assert g.occupied[0].tolist() == [True, False, False, False, False, False]
+    assert g.unknown[0].tolist() == [False, True, True, True, False, False]
+    g, _ = read_occupancy_grid(_write_map(tmp_path, px, negate=1))
+    assert g.occupied[0].tolist() == [False, False, False, True, True, True]  # occ = p / 255
+    g, _ = read_occupancy_grid(_write_map(tmp_path, px, mode="scale"))
+    assert g.occupied[0].tolist() == [True, False, False, False, False, False]
+    raw = np.array([[0, 10, 50, 70, 100, 255]])
+    g, _ = read_occupancy_grid(_write_map(tmp_path, raw, mode="raw"))
+    assert g.occupied[0].tolist() == [False, False, False, True, True, False]
+    assert g.unknown[0].tolist() == [False, False, True, False, False, True]
+
+
+def test_bare_image_and_png_with_resolution(tmp_path):
+    px = np.full((10, 10), 254, dtype=np.uint8)
+    px[4:6, 4:6] = 0
+    p = tmp_path / "m.png"
+    Image.fromarray(px).save(p)
+    sc = Scenario.from_occupancy_grid(p, start=(1, 1), target=(9, 9), resolution=1.0,
+                                      tolerance=0)
+    assert sc.bounds == (0.0, 0.0, 10.0, 10.0)
+    assert shapely.box(4, 4, 6, 6).equals(sc.polygons[0])
+    sc = Scenario.load(str(p), start=(0.1, 0.1), target=(0.9, 0.9), resolution=0.1,
+                       origin=(0, 0))
+    assert sc.bounds == (0.0, 0.0, 1.0, 1.0) and sc.grid is not None
+
+
+# ---------------------------------------------------------------------- conservative polygons
+@st.composite
+def grids(draw):
+    h, w = draw(st.integers(3, 14)), draw(st.integers(3, 14))
+    cells = draw(st.lists(st.sampled_from([0, 0, 0, 1, 2]), min_size=h * w, max_size=h * w))
+    a = np.array(cells).reshape(h, w)
+    res = draw(st.sampled_from([1.0, 0.05, 0.3]))
+    return OccupancyGrid(a == 1, a == 2, res, (draw(st.sampled_from([0.0, -3.7, 12.25])), 1.5))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(grid=grids(), tol_cells=st.sampled_from([0.0, 0.3, 0.5, 1.0, 2.0]),
+       unknown=st.sampled_from(["occupied", "free"]))
+def test_conversion_is_conservative_and_within_tolerance(grid, tol_cells, unknown):
+    tol = tol_cells * grid.resolution
+    polys = grid_polygons(grid, unknown=unknown, tolerance=tol)
+    union = shapely.union_all(polys) if polys else shapely.Polygon()
+    blocked = grid.blocked(unknown)
+    h, w = blocked.shape
+    ox, oy, r = grid.origin[0], grid.origin[1], grid.resolution
+    cells = [shapely.box(ox + c * r, oy + (h - 1 - k) * r, ox + (c + 1) * r, oy + (h - k) * r)
+             for k in range(h) for c in range(w) if blocked[k, c]]
+    for cell in cells:  # every blocked cell lies inside an obstacle
+        assert union.buffer(1e-9 * r).contains(cell)
+    exact = shapely.union_all(cells) if cells else shapely.Polygon()
+    # every point farther than tol from all blocked cells is outside every obstacle
+    assert union.difference(exact.buffer(tol + 1e-9 * r, quad_segs=32)).area <= 1e-12 * r * r
+    if tol == 0:
+        assert union.symmetric_difference(exact).area <= 1e-12 * r * r
+    # sample the centres of free cells farther than tol from blocked ones
+    for k in range(h):
+        for c in range(w):
+            pt = shapely.Point(ox + (c + 0.5) * r, oy + (h - k - 0.5) * r)
+            if not blocked[k, c] and exact.distance(pt) > tol:
+                assert not union.intersects(pt)
+
+
+def test_specks_are_kept_unless_asked(tmp_path):
+    occ = np.zeros((20, 20), dtype=bool)
+    occ[2, 2] = True  # a one-cell speck
+    occ[10:15, 10:15] = True
+    g = OccupancyGrid(occ, np.zeros_like(occ), 0.1, (0.0, 0.0))
+    assert len(grid_polygons(g)) == 2
+    assert len(grid_polygons(g, min_speck_area=0.02)) == 1  # 0.01 m^2 speck dropped
+
+
+# ---------------------------------------------------------------------- bad input
+@pytest.mark.parametrize(
+    "mutate, message",
+    [
+        (lambda y: y.write_text("resolution: 0.1\norigin: [0, 0, 0]\n"), r"missing key 'image'"),
+        (lambda y: y.write_text("image: nope.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n"),
+         r"image file .*nope.pgm.* not found"),
+        (lambda y: ((y.parent / "t.pgm").write_text("hello"), y.write_text(
+            "image: t.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n")), r"not an image file"),
+        (lambda y: y.write_text(y.read_text() + "mode: fancy\n"), r"unsupported mode 'fancy'"),
+        (lambda y: y.write_text(y.read_text().replace("0.5", "-1")), r"resolution must be"),
+        (lambda y: y.write_text("a: &x [1]\nb: *x\n"), r"aliases"),
+        (lambda y: y.write_bytes(b"image: \xff\xfe\n"), r"not a UTF-8 text file"),
+        (lambda y: y.write_text("image: [unclosed\n"), r"not valid YAML"),
+        (lambda y: y.write_text("- 1\n- 2\n"), r"must be a mapping"),
+        (lambda y: y.write_text(y.read_text().replace("[-2.0, 1.0, 0.0]", "[0, 0, 0.5]")),
+         r"yaw"),
+    ],
+)
+def test_bad_map_files_name_the_item(tmp_path, mutate, message):
+    px = np.full((8, 8), 254)
+    y = _write_map(tmp_path, px, name="bad")
+    mutate(y)
+    with pytest.raises(ScenarioError, match=message) as exc:
+        Scenario.from_occupancy_grid(y, start=(-1, 2), target=(1, 4))
+    assert "bad.yaml" in str(exc.value) or "t.pgm" in str(exc.value)
+
+
+def test_huge_yaml_is_refused(tmp_path):
+    y = tmp_path / "big.yaml"
+    y.write_text("image: x.pgm\n" + "#" * (2**20 + 10) + "\n")
+    with pytest.raises(ScenarioError, match=r"big.yaml.*over the limit"):
+        Scenario.from_occupancy_grid(y, start=(0, 0), target=(1, 1))
+
+
+def test_endpoints_in_blocked_cells_and_no_free_cell(tmp_path):
+    px = np.full((8, 8), 254)
+    px[0:2, 0:2] = 0
+    px[6:8, 6:8] = 205
+    y = _write_map(tmp_path, px)  # origin (-2, 1), 0.5 per cell: x in [-2, 2], y in [1, 5]
+    with pytest.raises(ScenarioError, match=r"m.yaml: start \(-1.9, 4.9\) is in an occupied "
+                       r"cell \(row 0, column 0\)"):
+        Scenario.from_occupancy_grid(y, start=(-1.9, 4.9), target=(0, 3))
+    with pytest.raises(ScenarioError, match=r"target \(1.9, 1.1\) is in an unknown cell"):
+        Scenario.from_occupancy_grid(y, start=(0, 3), target=(1.9, 1.1))
+    sc = Scenario.from_occupancy_grid(y, start=(0, 3), target=(1.9, 1.1), unknown="free")
+    assert sc.n_obstacles == 1
+    with pytest.raises(ScenarioError, match=r"target \(9.0, 9.0\) is outside the map"):
+        Scenario.from_occupancy_grid(y, start=(0, 3), target=(9, 9))
+    with pytest.raises(ScenarioError, match=r"no start given"):
+        Scenario.from_occupancy_grid(y)
+    full = _write_map(tmp_path, np.zeros((4, 4)), name="full")
+    with pytest.raises(ScenarioError, match=r"full.yaml: the grid has no free cell"):
+        Scenario.from_occupancy_grid(full, start=(0, 2), target=(1, 2))
+
+
+# ---------------------------------------------------------------------- floor plan
+def test_floor_plan_is_deterministic_and_ships_as_a_builtin(tmp_path):
+    g = floor_plan()
+    assert g.shape == (400, 600) and 0.07 < g.occupied.mean() < 0.12
+    assert np.array_equal(floor_plan().occupied, g.occupied)
+    sc = Scenario.builtin("floor-plan")
+    assert sc.grid is not None and np.array_equal(sc.grid.occupied, g.occupied)
+    assert any(sc.holes)  # the walls are one polygon whose holes are the rooms
+    y, img = write_occupancy_grid(g, tmp_path / "fp.yaml", {"start": [2.5, 17.0],
+                                                            "target": [27.0, 3.0]})
+    again = Scenario.from_occupancy_grid(y)
+    assert again.to_dict()["obstacles"] == sc.to_dict()["obstacles"]
+
+
+def test_floor_plan_shortest_path_goes_through_doors():
+    from pymoo_hmobbpso.planners import shortest_path
+
+    sc = Scenario.builtin("floor-plan")
+    p = shortest_path(sc)
+    assert 30 < p.length < 35  # room to corridor to room, not through walls
+    from pymoo_hmobbpso.geometry import path_collisions_and_clearance
+
+    W = p.waypoints.copy()
+    # the corners it bends at touch obstacles; the polyline crosses none
+    cv, _ = path_collisions_and_clearance(W[None], sc.parts, tol=-1.0)
+    assert cv[0] == 0
+
+
+# ---------------------------------------------------------------------- GeoJSON and WKT
+SQ = [[40, 40], [60, 40], [60, 60], [40, 60], [40, 40]]
+HOLE = [[45, 45], [55, 45], [55, 55], [45, 55], [45, 45]]
+
+
+def test_geojson_polygons_holes_and_round_trip(tmp_path):
+    fc = {"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {}, "geometry": {"type": "Polygon",
+                                                           "coordinates": [SQ, HOLE]}},
+        {"type": "Feature", "properties": {}, "geometry": {"type": "MultiPolygon",
+         "coordinates": [[[[10, 10], [20, 10], [20, 20], [10, 10]]],
+                         [[[70, 70], [80, 70], [80, 80], [70, 70]]]]}}]}
+    p = tmp_path / "m.geojson"
+    p.write_text(json.dumps(fc))
+    sc = Scenario.load(str(p), start=(50, 50), target=(95, 5))  # start inside the hole
+    assert sc.n_obstacles == 3 and len(sc.holes[0]) == 1
+    assert sc.bounds[0] < 10 and sc.bounds[2] >= 95
+    back = Scenario.from_geojson(sc.to_geojson())
+    assert back.to_dict()["obstacles"] == sc.to_dict()["obstacles"]
+    assert back.bounds == sc.bounds and back.start.tolist() == [50, 50]
+    q = tmp_path / "again.json"  # a .json holding GeoJSON is read as GeoJSON
+    q.write_text(json.dumps(sc.to_geojson()))
+    assert Scenario.load(str(q)).n_obstacles == 3
+
+
+def test_geojson_longitude_latitude_is_refused():
+    lonlat = {"type": "Polygon", "coordinates": [[[13.40, 52.52], [13.401, 52.52],
+                                                  [13.401, 52.521], [13.40, 52.52]]]}
+    with pytest.raises(ScenarioError, match=r"look like longitude/latitude.*project"):
+        Scenario.from_geojson(lonlat, start=(13.3995, 52.5195), target=(13.4015, 52.5215))
+    crs = {"type": "FeatureCollection", "crs": {"type": "name", "properties": {
+        "name": "urn:ogc:def:crs:OGC:1.3:CRS84"}}, "features": []}
+    with pytest.raises(ScenarioError, match=r"longitude/latitude \(crs"):
+        Scenario.from_geojson(crs, start=(0, 0), target=(1, 1))
+    small = {"type": "Polygon", "coordinates": [[[0.1, 0.1], [0.5, 0.1], [0.5, 0.5], [0.1, 0.1]]]}
+    with pytest.raises(ScenarioError, match=r"look like longitude/latitude"):
+        Scenario.from_geojson(small, start=(0.05, 0.05), target=(0.2, 0.6))
+    sc = Scenario.from_geojson(small, start=(0.05, 0.05), target=(0.2, 0.6), coordinates="planar")
+    assert sc.n_obstacles == 1
+
+
+@pytest.mark.parametrize("geo, message", [
+    ({"type": "LineString", "coordinates": [[0, 0], [1, 1]]}, r"LineString.*not supported"),
+    ({"type": "Polygon", "coordinates": [[[0, 0], [1, 1]]]}, r"closed ring of at least 4"),
+    ({"type": "Polygon", "coordinates": [[[0, 0], [1, "a"], [1, 1], [0, 0]]]},
+     r"position 1 must be"),
+    ({"type": "FeatureCollection", "features": {}}, r"'features' must be a list"),
+    ({"foo": 1}, r"not a GeoJSON object"),
+])
+def test_bad_geojson(geo, message):
+    with pytest.raises(ScenarioError, match=message):
+        Scenario.from_geojson(geo, start=(0, 0), target=(1, 1))
+
+
+def test_wkt(tmp_path):
+    wkt = "POLYGON ((40 40, 60 40, 60 60, 40 60, 40 40), (45 45, 55 45, 55 55, 45 55, 45 45))"
+    sc = Scenario.from_wkt(wkt, start=(10, 10), target=(50, 50), bounds=(0, 0, 100, 100))
+    assert len(sc.holes[0]) == 1
+    p = tmp_path / "m.wkt"
+    p.write_text("MULTIPOLYGON (((0 0, 5 0, 5 5, 0 0)), ((20 20, 30 20, 30 30, 20 20)))")
+    assert Scenario.load(str(p), start=(50, 50), target=(60, 60)).n_obstacles == 2
+    with pytest.raises(ScenarioError, match=r"not valid WKT"):
+        Scenario.from_wkt("POLYGON ((1 2", start=(0, 0), target=(1, 1))
+    with pytest.raises(ScenarioError, match=r"LineString is not an obstacle"):
+        Scenario.from_wkt("LINESTRING (0 0, 1 1)", start=(0, 0), target=(1, 1))
+
+
+# ---------------------------------------------------------------------- command line
+def test_import_show_and_run_on_a_grid(tmp_path, capsys):
+    px = np.full((40, 60), 254)
+    px[5:35, 28:32] = 0  # a wall with gaps above and below
+    y = _write_map(tmp_path, px, name="wall")  # x in [-2, 28], y in [1, 21]
+    out = tmp_path / "wall.json"
+    assert cli.main(["import", str(y), "--start", "0", "10", "--target", "25", "10",
+                     "-o", str(out)]) == 0
+    assert "wrote" in capsys.readouterr().out
+    sc = Scenario.from_file(out)
+    assert sc.n_obstacles == 1 and sc.bounds == (-2.0, 1.0, 28.0, 21.0)
+    png = tmp_path / "wall.png"
+    assert cli.main(["show", str(y), "--start", "0", "10", "--target", "25", "10",
+                     "-o", str(png)]) == 0
+    assert png.stat().st_size > 1000
+    assert cli.main(["run", "-s", str(y), "--start", "0", "10", "--target", "25", "10",
+                     "--n-gen", "5", "--pop-size", "10", "-q", "-o", str(tmp_path / "r")]) in (0, 3)
+    assert cli.main(["import", str(y), "-o", str(out)]) == 1
+    assert "no start given" in capsys.readouterr().err
