@@ -29,7 +29,9 @@ def test_wheel_contains_every_map(wheel):
     names = zipfile.ZipFile(wheel).namelist()
     shipped = {Path(n).name for n in names if n.startswith("pymoo_hmobbpso/problems/")}
     assert "paper-exp1.json" in shipped
-    assert shipped == {p.name for p in (ROOT / "problems").glob("*.json")}
+    assert shipped == {p.name for p in (ROOT / "problems").iterdir() if p.suffix in
+                       (".json", ".yaml", ".pgm")}
+    assert {"floor-plan.yaml", "floor-plan.pgm"} <= shipped
     assert any(n.endswith(".dist-info/entry_points.txt") for n in names)
 
 
@@ -40,7 +42,8 @@ def test_builtin_maps_load_from_an_installed_wheel(wheel, tmp_path):
     code = (
         "import pymoo_hmobbpso, pathlib; from pymoo_hmobbpso import Scenario;"
         "assert pathlib.Path(pymoo_hmobbpso.__file__).is_relative_to(pathlib.Path.cwd());"
-        "print(','.join(Scenario.builtin_names())); print(Scenario.builtin('paper-exp1').name)"
+        "print(','.join(Scenario.builtin_names())); print(Scenario.builtin('paper-exp1').name);"
+        "assert Scenario.builtin('floor-plan').grid is not None"
     )
     env = dict(os.environ, PYTHONPATH=str(target))
     res = subprocess.run([sys.executable, "-c", code], cwd=target, env=env, check=True,

@@ -8,6 +8,8 @@ import math
 import numpy as np
 import pytest
 import shapely
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from pymoo_hmobbpso import Scenario, ScenarioError
 
@@ -186,3 +188,154 @@ def test_load_accepts_names_and_paths(tmp_path):
     assert Scenario.load(str(p)) == make(name="x")
     with pytest.raises(ScenarioError, match="neither a built-in scenario nor a file"):
         Scenario.load("no-such-map")
+
+
+# ---------------------------------------------------------------------- holes, format 2
+RING = [(20, 20), (80, 20), (80, 80), (20, 80)]
+INNER = [(40, 40), (60, 40), (60, 60), (40, 60)]
+
+
+def test_obstacle_with_a_hole_round_trips_and_the_hole_is_free(tmp_path):
+    sc = make(start=(50, 50), target=(10, 10), obstacles=[{"vertices": RING, "holes": [INNER]}],
+              name="h")
+    assert len(sc.holes[0]) == 1 and sc.effective_polygons[0].interiors
+    d = sc.to_dict()
+    assert d["version"] == 2 and d["obstacles"][0]["holes"] == [[list(map(float, p))
+                                                                   for p in INNER]]
+    assert Scenario.from_file(sc.to_file(tmp_path / "h.json")) == sc
+    # a shapely polygon with holes is accepted as an obstacle too
+    assert make(start=(50, 50), target=(10, 10),
+                obstacles=[shapely.Polygon(RING, [INNER])], name="h") == sc
+    # inflation shrinks the hole; a robot wider than the hole cannot start in it
+    with pytest.raises(ScenarioError, match=r"start \(50.0, 50.0\) is inside obstacle 0"):
+        sc.with_radius(11.0)
+
+
+def test_version_1_files_still_load(tmp_path):
+    d = make().to_dict()
+    d["version"] = 1
+    p = tmp_path / "v1.json"
+    p.write_text(json.dumps(d))
+    assert Scenario.from_file(p) == make(name="v1")
+    d["version"] = 99
+    p.write_text(json.dumps(d))
+    with pytest.raises(ScenarioError, match=r"format version 99 is newer"):
+        Scenario.from_file(p)
+
+
+@pytest.mark.parametrize("holes, message", [
+    ([[(90, 90), (95, 90), (95, 95)]], r"obstacle 0 hole 0 is not inside the obstacle's outer"),
+    ([[(10, 30), (30, 30), (30, 40)]], r"obstacle 0 hole 0 is not inside"),
+    ([INNER, [(50, 50), (70, 50), (70, 70), (50, 70)]], r"not a valid polygon with holes"),
+    ([[(30, 30), (30, 30), (31, 31)]], r"obstacle 0 hole 0 has 2 distinct vertices"),
+    ([[(30, 30), (40, 40), (50, 50)]], r"obstacle 0 hole 0 has zero area"),
+])
+def test_bad_holes_name_the_item(holes, message):
+    with pytest.raises(ScenarioError, match=message):
+        make(start=(10, 10), target=(90, 10), obstacles=[{"vertices": RING, "holes": holes}])
+
+
+# ---------------------------------------------------------------------- hardening
+def test_numeric_extremes_are_scenario_errors(tmp_path):
+    with pytest.raises(ScenarioError, match=r"within \+-1e\+09"):
+        make(obstacles=[[(1e200, 0), (2e200, 0), (0, 1e200)]])
+    with pytest.raises(ScenarioError, match=r"within \+-1e\+09"):
+        make(start=(0, 0), target=(1, 1), obstacles=[], bounds=(0, 0, 1e160, 1e160))
+    with pytest.raises(ScenarioError, match=r"a side must be at least"):
+        make(start=(0, 0), target=(1e-7, 1e-7), obstacles=[], bounds=(0, 0, 1e-7, 1e-7))
+    with pytest.raises(ScenarioError, match=r"a side must be at least"):
+        make(start=(1e8, 0), target=(1e8 + 1, 1), obstacles=[], bounds=(1e8, 0, 1e8 + 2, 2))
+    p = tmp_path / "big.json"
+    d = make().to_dict()
+    text = json.dumps(d).replace("[40.0, 40.0]", "[" + "9" * 330 + ", 40.0]", 1)
+    p.write_text(text)
+    with pytest.raises(ScenarioError, match=r"big.json"):
+        Scenario.from_file(p)
+    p.write_text("[" * 20_000 + "]" * 20_000)
+    with pytest.raises(ScenarioError, match=r"big.json: not a usable JSON file"):
+        Scenario.from_file(p)
+    p.write_text('{"start": [1, 2], "x": ' + "1" * 5000 + "}")
+    with pytest.raises(ScenarioError, match=r"big.json"):
+        Scenario.from_file(p)
+
+
+def test_same_point_message_prints_plain_numbers():
+    with pytest.raises(ScenarioError) as exc:
+        make(start=np.array([10.0, 10.0]), target=np.array([10.0, 10.0]))
+    assert str(exc.value) == "start and target are the same point (10.0, 10.0)"
+
+
+def test_oversized_file_is_refused(tmp_path, monkeypatch):
+    from pymoo_hmobbpso import scenario as mod
+
+    monkeypatch.setattr(mod, "MAX_FILE_BYTES", 1000)
+    monkeypatch.setattr(mod.read_json, "__defaults__", (1000,))
+    p = make().to_file(tmp_path / "s.json")
+    p.write_text(p.read_text() + " " * 2000)
+    with pytest.raises(ScenarioError, match=r"s.json: scenario file is .* over the limit"):
+        Scenario.from_file(p)
+
+
+def test_large_polygons_load_quickly_in_linear_memory():
+    import time
+
+    n = 100_000
+    a = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    t = time.perf_counter()
+    sc = make(start=(1, 1), target=(99, 1),
+              obstacles=[np.c_[50 + 40 * np.cos(a), 50 + 40 * np.sin(a)]])
+    assert sc.parts.n_parts > 700
+    assert time.perf_counter() - t < 30  # generous: minutes before (a 74.5 GiB array)
+
+
+_number = st.one_of(st.integers(-10**400, 10**400), st.floats(allow_nan=True, allow_infinity=True),
+                    st.just(1e308), st.booleans(), st.none(), st.text(max_size=3))
+_json = st.recursive(st.one_of(_number, st.text(max_size=5)),
+                     lambda c: st.one_of(st.lists(c, max_size=4),
+                                         st.dictionaries(st.text(max_size=8), c, max_size=4)),
+                     max_leaves=30)
+
+
+@st.composite
+def scenario_documents(draw):
+    d = make().to_dict()
+    d["obstacles"].append({"vertices": RING, "holes": [INNER]})
+    d["start"], d["target"] = [10.0, 10.0], [90.0, 10.0]
+    for _ in range(draw(st.integers(1, 3))):
+        key = draw(st.sampled_from(["start", "target", "bounds", "obstacles", "robot_radius",
+                                    "name", "version", "description"]))
+        how = draw(st.sampled_from(["value", "drop", "deep", "number"]))
+        if how == "drop":
+            d.pop(key, None)
+        elif how == "deep":
+            d[key] = draw(_json)
+        elif how == "number":
+            d[key] = [draw(_number), draw(_number)] if key in ("start", "target") else \
+                draw(_number)
+        else:
+            d[key] = draw(st.one_of(_json, st.lists(st.lists(_number, max_size=3),
+                                                     max_size=4)))
+    text = json.dumps(d, allow_nan=True, default=str)
+    cut = draw(st.sampled_from(["none", "truncate", "bytes", "nest"]))
+    if cut == "truncate":
+        text = text[: draw(st.integers(0, len(text)))]
+    elif cut == "bytes":
+        text = text.encode("utf-8") + draw(st.binary(max_size=8))
+        return text
+    elif cut == "nest":
+        k = draw(st.integers(1, 30_000))
+        text = text[:-1] + ', "x": ' + "[" * k + "]" * k + "}"
+    return text.encode("utf-8")
+
+
+@settings(max_examples=200, deadline=2000, suppress_health_check=[HealthCheck.too_slow])
+@given(blob=scenario_documents())
+def test_fuzzed_files_give_a_scenario_error_or_a_scenario(tmp_path_factory, blob):
+    p = tmp_path_factory.mktemp("fuzz") / "f.json"
+    p.write_bytes(blob)
+    try:
+        sc = Scenario.from_file(p)
+    except ScenarioError as exc:
+        assert "f.json" in str(exc)
+    else:
+        assert isinstance(sc, Scenario) and sc.parts.n_parts >= 0
