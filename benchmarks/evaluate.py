@@ -8,8 +8,19 @@ Peers (all compute the collision degree and the minimum clearance of every path)
 Length and smoothness are the same numpy code in every variant and are included.
 
     python benchmarks/evaluate.py [--maps paper-exp1 cluttered] [--sizes 50 10000]
+    python benchmarks/evaluate.py --fields 10 100 1000 10000 [--paths 5000]
+    python benchmarks/evaluate.py --floor-plan
 
 Runs on one core (the kernel is serial). Prints best-of-k wall times.
+
+``--fields``: random hexagon fields of N obstacles in a 100 x 100 box, the same number of
+random encoded paths on each; paths/s of the automatic kernel (the BVH from
+``INDEX_MIN_PARTS`` parts on), of the scan kernel forced, and each rate as a fraction of
+the rate at the smallest field (the goal: >= 1/5 at 1,000 obstacles, >= 1/20 at 10,000).
+Results are checked identical between the two kernels.
+
+``--floor-plan``: time to generate and import the 600 x 400 built-in floor plan and to
+build its PathPlanning (convex parts included).
 """
 
 from __future__ import annotations
@@ -72,12 +83,94 @@ def best_time(fn, *args, repeat: int, min_time: float = 0.2) -> float:
     return best
 
 
+def hexagon_field(n: int, seed: int = 0) -> Scenario:
+    """n random hexagons (radius ~ 30 / sqrt(n)) in a 100 x 100 box, clear of S and T."""
+    rng = np.random.default_rng(seed)
+    start, target = np.array([1.0, 50.0]), np.array([99.0, 50.0])
+    obstacles = []
+    while len(obstacles) < n:
+        c = rng.uniform(0, 100, 2)
+        r = rng.uniform(0.3, 1.0) * 30 / np.sqrt(n)
+        if min(np.hypot(*(c - start)), np.hypot(*(c - target))) <= r + 0.5:
+            continue
+        a = rng.uniform(0, np.pi) + np.arange(6) * np.pi / 3
+        obstacles.append(c + r * np.c_[np.cos(a), np.sin(a)])
+    return Scenario(start, target, obstacles, name=f"hexagons-{n}")
+
+
+def _kernel(pb: PathPlanning, X: np.ndarray, index: bool | None):
+    from pymoo_hmobbpso.geometry import evaluate_encoded
+
+    sc = pb.scenario
+    return evaluate_encoded(X, pb.all_x, sc.start, sc.target, pb.u, pb.normal, pb.alpha,
+                            sc.parts, index=index)
+
+
+def fields(sizes: list[int], n_paths: int, repeat: int) -> None:
+    head = (f"{'obstacles':>9} {'parts':>7} {'kernel':>7} {'auto paths/s':>13} "
+            f"{'scan paths/s':>13} {'auto/scan':>10} {'rate vs first':>14}")
+    print(head)
+    print("-" * len(head))
+    first = None
+    for n in sizes:
+        pb = PathPlanning(hexagon_field(n))
+        X = np.random.default_rng(n).uniform(pb.xl, pb.xu, (n_paths, pb.n_var))
+        Fa, cva = _kernel(pb, X, None)
+        Fs, cvs = _kernel(pb, X, False)
+        assert np.array_equal(Fa, Fs) and np.array_equal(cva, cvs), "kernels disagree"
+        t_auto = best_time(_kernel, pb, X, None, repeat=repeat)
+        t_scan = best_time(_kernel, pb, X, False, repeat=max(1, repeat if n <= 1000 else 1),
+                           min_time=0.0)
+        rate = n_paths / t_auto
+        first = rate if first is None else first
+        parts = pb.scenario.parts
+        print(f"{n:>9} {parts.n_parts:>7} {'bvh' if parts.uses_index else 'scan':>7} "
+              f"{rate:>13,.0f} {n_paths / t_scan:>13,.0f} {t_scan / t_auto:>9.1f}x "
+              f"{'1/%.1f' % (first / rate):>14}")
+
+
+def floor_plan_import(repeat: int) -> None:
+    from pymoo_hmobbpso.importers import floor_plan, scenario_from_grid
+    from pymoo_hmobbpso.importers.floorplan import FLOOR_PLAN_START, FLOOR_PLAN_TARGET
+
+    def once():
+        grid = floor_plan()
+        sc = scenario_from_grid(grid, FLOOR_PLAN_START, FLOOR_PLAN_TARGET)
+        pb = PathPlanning(sc)
+        _ = pb.scenario.parts
+        return grid, sc
+
+    grid, sc = once()
+    t = best_time(once, repeat=repeat, min_time=0.0)
+    h, w = grid.shape
+    n_v = sum(len(v) + sum(len(x) for x in hs) for v, hs in zip(sc.obstacles, sc.holes,
+                                                              strict=True))
+    print(f"floor plan {w} x {h} cells, {grid.occupied.mean():.1%} occupied, "
+          f"{grid.unknown.mean():.1%} unknown -> {sc.n_obstacles} obstacles, {n_v} vertices, "
+          f"{sc.parts.n_parts} convex parts: generate + import + PathPlanning {t:.3f} s "
+          f"(best of {repeat})")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--maps", nargs="+", default=["paper-exp1", "cluttered"])
     ap.add_argument("--sizes", nargs="+", type=int, default=[50, 10_000])
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--fields", nargs="+", type=int, default=None, metavar="N",
+                    help="random hexagon fields of N obstacles instead of the maps")
+    ap.add_argument("--paths", type=int, default=5000, help="paths per field (default 5000)")
+    ap.add_argument("--floor-plan", action="store_true",
+                    help="time importing the built-in floor plan instead")
     args = ap.parse_args(argv)
+    if args.fields:
+        pb0 = PathPlanning(hexagon_field(args.fields[0]))
+        _kernel(pb0, np.zeros((1, pb0.n_var)), None)
+        _kernel(pb0, np.zeros((1, pb0.n_var)), False)
+        fields(args.fields, args.paths, args.repeat)
+        return 0
+    if args.floor_plan:
+        floor_plan_import(args.repeat)
+        return 0
 
     t0 = time.perf_counter()
     pb0 = PathPlanning(Scenario.builtin(args.maps[0]))

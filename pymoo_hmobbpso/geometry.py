@@ -488,6 +488,30 @@ def _segment_polygon_distance(ax, ay, bx, by, verts, s0, n, stop):  # pragma: no
 
 
 @njit(cache=True, nogil=True)
+def _segment_polygon_distance_xfirst(ax, ay, bx, by, verts, s0, n, stop):  # pragma: no cover
+    """:func:`_segment_polygon_distance` with the cheap crossing tests first: the same
+    value when the distance is > ``stop``, a value <= ``stop`` otherwise (the same
+    verdict). Pays off where most tested parts are hit (the index kernel)."""
+    sx = bx - ax
+    sy = by - ay
+    for j in range(n):
+        k = j + 1 if j + 1 < n else 0
+        px = verts[s0 + j, 0]
+        py = verts[s0 + j, 1]
+        qx = verts[s0 + k, 0]
+        qy = verts[s0 + k, 1]
+        o1 = sx * (py - ay) - sy * (px - ax)
+        o2 = sx * (qy - ay) - sy * (qx - ax)
+        ex = qx - px
+        ey = qy - py
+        o3 = ex * (ay - py) - ey * (ax - px)
+        o4 = ex * (by - py) - ey * (bx - px)
+        if o1 * o2 < 0.0 and o3 * o4 < 0.0:
+            return 0.0
+    return _segment_polygon_distance(ax, ay, bx, by, verts, s0, n, stop)
+
+
+@njit(cache=True, nogil=True)
 def _walls_min(Wi, walls, best):  # pragma: no cover - compiled
     for s in range(Wi.shape[0]):
         x = Wi[s, 0]
@@ -576,6 +600,7 @@ def _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, 
     best = np.inf
     count = 0
     stack = np.empty(128, np.int64)
+    lbs = np.empty(128)
     for s in range(M - 1):
         ax = Wi[s, 0]
         ay = Wi[s, 1]
@@ -590,15 +615,16 @@ def _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, 
         sid = seg0 + s
         top = 1
         stack[0] = 0
+        lbs[0] = _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, nbox[0, 0], nbox[0, 1],
+                                  nbox[0, 2], nbox[0, 3], inv_len, slack)
         while top > 0:
             top -= 1
             node = stack[top]
-            if nown[node] >= 0 and stamp[nown[node]] == sid:
-                continue  # its one obstacle is already counted for this segment
-            lb = _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, nbox[node, 0],
-                                  nbox[node, 1], nbox[node, 2], nbox[node, 3], inv_len, slack)
+            lb = lbs[top]  # computed at push time; best may have dropped since
             if lb > tol and (lb >= best or not want_dist):
                 continue
+            if nown[node] >= 0 and stamp[nown[node]] == sid:
+                continue  # its one obstacle is already counted for this segment
             c = child[node]
             if c >= 0:
                 l0 = _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, nbox[c, 0],
@@ -606,26 +632,40 @@ def _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, 
                 l1 = _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, nbox[c + 1, 0],
                                       nbox[c + 1, 1], nbox[c + 1, 2], nbox[c + 1, 3], inv_len,
                                       slack)
-                if l0 <= l1:  # the nearer child is popped first
-                    stack[top] = c + 1
-                    stack[top + 1] = c
-                else:
+                ok0 = l0 <= tol or (want_dist and l0 < best)
+                ok1 = l1 <= tol or (want_dist and l1 < best)
+                if ok0 and ok1:  # the nearer child is popped first
+                    if l0 <= l1:
+                        stack[top] = c + 1
+                        lbs[top] = l1
+                        stack[top + 1] = c
+                        lbs[top + 1] = l0
+                    else:
+                        stack[top] = c
+                        lbs[top] = l0
+                        stack[top + 1] = c + 1
+                        lbs[top + 1] = l1
+                    top += 2
+                elif ok0:
                     stack[top] = c
-                    stack[top + 1] = c + 1
-                top += 2
+                    lbs[top] = l0
+                    top += 1
+                elif ok1:
+                    stack[top] = c + 1
+                    lbs[top] = l1
+                    top += 1
                 continue
             for i in range(lo[node], hi[node]):
                 p = perm[i]
                 o = owner[p]
                 if stamp[o] == sid:
                     continue
-                gx = max(bbox[p, 0] - sx1, sx0 - bbox[p, 2], 0.0)
-                gy = max(bbox[p, 1] - sy1, sy0 - bbox[p, 3], 0.0)
-                lbp = np.sqrt(gx * gx + gy * gy)
+                lbp = _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, bbox[p, 0],
+                                       bbox[p, 1], bbox[p, 2], bbox[p, 3], inv_len, slack)
                 if lbp > tol and (lbp >= best or not want_dist):
                     continue
-                d = _segment_polygon_distance(ax, ay, bx, by, verts, offsets[p],
-                                              offsets[p + 1] - offsets[p], tol)
+                d = _segment_polygon_distance_xfirst(ax, ay, bx, by, verts, offsets[p],
+                                                     offsets[p + 1] - offsets[p], tol)
                 if d <= tol:
                     count += 1
                     stamp[o] = sid
