@@ -57,7 +57,7 @@ def assert_png(path: Path) -> None:
 
 def test_every_example_is_tested():
     tested = {"quickstart.py", "compare_nsga2.py", "custom_map.py", "non_path_problem.py",
-              "read_study.py"}
+              "read_study.py", "floor_plan.py"}
     assert {p.name for p in EXAMPLES.glob("*.py")} == tested
 
 
@@ -119,3 +119,10 @@ def test_read_study(tmp_path, run_example, existing):
     assert f"{n} runs stored, 0 missing, 0 corrupt" in out
     assert "HV mean" in out
     assert_png(tmp_path / "best_run.png")
+
+
+def test_floor_plan(tmp_path, run_example):
+    out = run_example("floor_plan.py", "--n-gen", "10", cwd=tmp_path)
+    assert "true shortest path: 31." in out and "HMOBBPSO, 10 generations" in out
+    assert (tmp_path / "floor_plan.yaml").exists() and (tmp_path / "floor_plan.pgm").exists()
+    assert_png(tmp_path / "floor_plan.png")
