@@ -681,7 +681,7 @@ def _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, 
 
 @njit(cache=True, nogil=True)
 def _paths_kernel(W, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist, cv, dmin,
-                  use_index, nbox, child, lo, hi, perm, nown, slack, n_obstacles):  # pragma: no cover
+                  use_index, nbox, child, lo, hi, perm, nown, slack, n_obstacles):
     stamp = np.full(max(n_obstacles, 1), -1, np.int64)
     M = W.shape[1]
     for i in range(W.shape[0]):

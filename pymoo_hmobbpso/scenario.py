@@ -451,7 +451,8 @@ class Scenario:
         """A scenario from GeoJSON Polygon/MultiPolygon features (a file or a dict).
 
         Coordinates are taken as planar; data that looks like longitude/latitude is refused
-        unless ``coordinates="planar"`` (see :func:`pymoo_hmobbpso.importers.vector.scenario_from_geojson`).
+        unless ``coordinates="planar"`` (see
+        :func:`pymoo_hmobbpso.importers.vector.scenario_from_geojson`).
         """
         from pymoo_hmobbpso.importers.vector import scenario_from_geojson
 

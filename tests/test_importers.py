@@ -18,7 +18,6 @@ from pymoo_hmobbpso.importers import (
     floor_plan,
     grid_polygons,
     read_occupancy_grid,
-    scenario_from_grid,
     write_occupancy_grid,
 )
 

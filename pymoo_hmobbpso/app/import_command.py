@@ -29,7 +29,7 @@ def import_options(args: argparse.Namespace) -> dict[str, Any]:
 
 def cmd_import(args: argparse.Namespace) -> int:
     """Read MAP, validate it, write the scenario file."""
-    from pymoo_hmobbpso.app.cli import CLIError
+    from pymoo_hmobbpso.app.arguments import CLIError
 
     opts = import_options(args)
     suffix = Path(args.map).suffix.lower()

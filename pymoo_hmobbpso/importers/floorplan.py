@@ -38,7 +38,7 @@ def floor_plan(width: int = 600, height: int = 400, resolution: float = 0.05,
         r0, r1 = height - int(round(y1 * sy)), height - int(round(y0 * sy))
         mask[max(r0, 0):max(r1, 0), max(c0, 0):max(c1, 0)] = value
 
-    wall, inner = 4, 3
+    wall = 4
     fill(0, 0, 600, wall)
     fill(0, 400 - wall, 600, 400)
     fill(0, 0, wall, 400)
