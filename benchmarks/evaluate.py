@@ -10,6 +10,7 @@ Length and smoothness are the same numpy code in every variant and are included.
     python benchmarks/evaluate.py [--maps paper-exp1 cluttered] [--sizes 50 10000]
     python benchmarks/evaluate.py --fields 10 100 1000 10000 [--paths 5000]
     python benchmarks/evaluate.py --floor-plan
+    python benchmarks/evaluate.py --large 100000
 
 Runs on one core (the kernel is serial). Prints best-of-k wall times.
 
@@ -151,6 +152,33 @@ def floor_plan_import(repeat: int) -> None:
           f"(best of {repeat})")
 
 
+def large_polygons(n: int) -> None:
+    """Load and evaluate one n-vertex polygon: a circle (convex) and a random star."""
+    import tracemalloc
+
+    a = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    rng = np.random.default_rng(1)
+    for kind, r in (("convex", np.full(n, 40.0)), ("random star", 30 + 15 * rng.random(n))):
+        ring = np.c_[50 + r * np.cos(a), 50 + r * np.sin(a)]
+        tracemalloc.start()
+        t0 = time.perf_counter()
+        sc = Scenario((1, 1), (99, 1), [ring])
+        t1 = time.perf_counter()
+        parts = sc.parts
+        t2 = time.perf_counter()
+        pb = PathPlanning(sc)
+        X = np.random.default_rng(0).uniform(pb.xl, pb.xu, (1000, pb.n_var))
+        pb.evaluate(X)
+        t3 = time.perf_counter()
+        pb.evaluate(X)
+        t4 = time.perf_counter()
+        peak = tracemalloc.get_traced_memory()[1] / 2**20
+        tracemalloc.stop()
+        print(f"{kind}, {n:,} vertices: validate {t1 - t0:.2f} s, convex parts {t2 - t1:.2f} s "
+              f"({parts.n_parts:,} parts), 1,000 paths {t4 - t3:.2f} s (first call "
+              f"{t3 - t2:.2f} s), peak traced memory {peak:.0f} MiB")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--maps", nargs="+", default=["paper-exp1", "cluttered"])
@@ -161,7 +189,12 @@ def main(argv=None) -> int:
     ap.add_argument("--paths", type=int, default=5000, help="paths per field (default 5000)")
     ap.add_argument("--floor-plan", action="store_true",
                     help="time importing the built-in floor plan instead")
+    ap.add_argument("--large", type=int, default=None, metavar="N",
+                    help="time loading and evaluating one N-vertex polygon instead")
     args = ap.parse_args(argv)
+    if args.large:
+        large_polygons(args.large)
+        return 0
     if args.fields:
         pb0 = PathPlanning(hexagon_field(args.fields[0]))
         _kernel(pb0, np.zeros((1, pb0.n_var)), None)
