@@ -131,12 +131,12 @@ def fields(sizes: list[int], n_paths: int, repeat: int) -> None:
 
 
 def floor_plan_import(repeat: int) -> None:
-    from pymoo_hmobbpso.importers import floor_plan, scenario_from_grid
+    from pymoo_hmobbpso.importers import floor_plan
     from pymoo_hmobbpso.importers.floorplan import FLOOR_PLAN_START, FLOOR_PLAN_TARGET
 
     def once():
         grid = floor_plan()
-        sc = scenario_from_grid(grid, FLOOR_PLAN_START, FLOOR_PLAN_TARGET)
+        sc = Scenario.from_occupancy_grid(grid, FLOOR_PLAN_START, FLOOR_PLAN_TARGET)
         pb = PathPlanning(sc)
         _ = pb.scenario.parts
         return grid, sc

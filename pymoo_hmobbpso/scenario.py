@@ -30,15 +30,15 @@ from shapely.validation import explain_validity
 
 from pymoo_hmobbpso.errors import ScenarioError
 from pymoo_hmobbpso.geometry import ConvexParts, convex_decomposition, touch_tolerance
+from pymoo_hmobbpso.importers._common import (
+    COORD_LIMIT,
+    MAX_FILE_BYTES,
+    MIN_EXTENT,
+    read_json,
+)
 
 #: Version of the scenario file format written by :meth:`Scenario.to_dict` (2: holes).
 FORMAT_VERSION = 2
-#: Largest coordinate magnitude accepted (bounds, start, target, vertices, radius).
-COORD_LIMIT = 1e9
-#: Smallest workspace side accepted; a side must also be >= 1e-4 x the largest |bound|.
-MIN_EXTENT = 1e-6
-#: Largest scenario, GeoJSON or WKT file read (bytes).
-MAX_FILE_BYTES = 64 * 2**20
 
 __all__ = ["Scenario", "ScenarioError", "FORMAT_VERSION", "COORD_LIMIT", "MIN_EXTENT",
            "MAX_FILE_BYTES"]
@@ -436,14 +436,15 @@ class Scenario:
                             **options: Any) -> Scenario:
         """A scenario from a ROS ``map_server`` YAML or an occupancy image (PGM, PNG).
 
-        See :func:`pymoo_hmobbpso.importers.grid.scenario_from_grid` for the options
+        See :func:`pymoo_hmobbpso.importers.grid.scenario_args_from_grid` for the options
         (``resolution``, ``origin``, ``unknown``, ``tolerance``, ``min_speck_area``, ...)
         and ``docs/real-maps.md`` for the coordinate, tolerance and speck rules.
         """
-        from pymoo_hmobbpso.importers.grid import scenario_from_grid
+        from pymoo_hmobbpso.importers.grid import scenario_args_from_grid
 
-        return scenario_from_grid(path, start=start, target=target, robot_radius=robot_radius,
-                                  **options)
+        kwargs, grid = scenario_args_from_grid(path, start=start, target=target,
+                                               robot_radius=robot_radius, **options)
+        return cls._from_args(kwargs, grid.source, grid)
 
     @classmethod
     def from_geojson(cls, path_or_data: str | Path | dict, start: Sequence[float] | None = None,
@@ -452,20 +453,33 @@ class Scenario:
 
         Coordinates are taken as planar; data that looks like longitude/latitude is refused
         unless ``coordinates="planar"`` (see
-        :func:`pymoo_hmobbpso.importers.vector.scenario_from_geojson`).
+        :func:`pymoo_hmobbpso.importers.vector.scenario_args_from_geojson`).
         """
-        from pymoo_hmobbpso.importers.vector import scenario_from_geojson
+        from pymoo_hmobbpso.importers.vector import scenario_args_from_geojson
 
-        return scenario_from_geojson(path_or_data, start=start, target=target, **options)
+        kwargs, source = scenario_args_from_geojson(path_or_data, start=start, target=target,
+                                                    **options)
+        return cls._from_args(kwargs, source)
 
     @classmethod
     def from_wkt(cls, text_or_path: str | Path, start: Sequence[float],
                  target: Sequence[float], **options: Any) -> Scenario:
         """A scenario from WKT (a string or a ``.wkt`` file): Polygon, MultiPolygon or a
         GeometryCollection of them."""
-        from pymoo_hmobbpso.importers.vector import scenario_from_wkt
+        from pymoo_hmobbpso.importers.vector import scenario_args_from_wkt
 
-        return scenario_from_wkt(text_or_path, start=start, target=target, **options)
+        kwargs, source = scenario_args_from_wkt(text_or_path, start=start, target=target,
+                                                **options)
+        return cls._from_args(kwargs, source)
+
+    @classmethod
+    def _from_args(cls, kwargs: dict[str, Any], source: str, grid: Any = None) -> Scenario:
+        try:
+            sc = cls(**kwargs)
+        except ScenarioError as exc:
+            raise ScenarioError(f"{source}: {exc}") from None
+        sc.grid = grid
+        return sc
 
     # ------------------------------------------------------------------ built-ins
     @staticmethod
@@ -476,15 +490,21 @@ class Scenario:
         return Path(__file__).resolve().parent.parent / "problems"  # source checkout
 
     @classmethod
-    def builtin_names(cls) -> list[str]:
-        """Names of the maps shipped with the package (the files in ``problems/``)."""
+    def builtin_names(cls, grids: bool = False) -> list[str]:
+        """Names of the maps shipped with the package: the scenario files in ``problems/``;
+        with ``grids=True`` also the occupancy-grid maps (``floor-plan``), real-map examples
+        on which the paper's encoding, which cannot double back, finds no path."""
         d = cls._builtin_dir()
-        return sorted({p.stem for p in d.glob("*.json")} | {p.stem for p in d.glob("*.yaml")})
+        names = {p.stem for p in d.glob("*.json")}
+        if grids:
+            names |= {p.stem for p in d.glob("*.yaml")}
+        return sorted(names)
 
     @classmethod
     def builtin(cls, name: str) -> Scenario:
-        """Load a shipped map by name, e.g. ``Scenario.builtin("paper-exp1")``."""
-        names = cls.builtin_names()
+        """Load a shipped map by name, e.g. ``Scenario.builtin("paper-exp1")`` or
+        ``Scenario.builtin("floor-plan")``."""
+        names = cls.builtin_names(grids=True)
         if name not in names:
             raise ScenarioError(
                 f"unknown built-in scenario {name!r}; known: {', '.join(names) or '(none)'}"
@@ -507,7 +527,7 @@ class Scenario:
         are needed where the file has none); ``options`` go to the importer."""
         s = str(name_or_path)
         suffix = Path(s).suffix.lower()
-        if s in cls.builtin_names():
+        if s in cls.builtin_names(grids=True):
             sc = cls.builtin(s)
         elif suffix in cls.GRID_SUFFIXES:
             return cls.from_occupancy_grid(s, start=start, target=target, **options)
@@ -571,50 +591,3 @@ class Scenario:
         return self.to_dict() == other.to_dict()
 
     __hash__ = None  # type: ignore[assignment]
-
-
-# ---------------------------------------------------------------------- reading files
-def read_bytes(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> bytes:
-    """The file's bytes, or a ScenarioError naming it (unreadable, or over ``max_bytes``)."""
-    try:
-        size = path.stat().st_size
-        if size > max_bytes:
-            raise ScenarioError(f"{path}: {what} is {size:,} bytes, over the limit of "
-                                f"{max_bytes:,} bytes")
-        with path.open("rb") as fh:
-            data = fh.read(max_bytes + 1)
-    except OSError as exc:
-        raise ScenarioError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
-    if len(data) > max_bytes:
-        raise ScenarioError(f"{path}: {what} is over the limit of {max_bytes:,} bytes")
-    return data
-
-
-def read_text(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> str:
-    """The file as UTF-8 text, or a ScenarioError naming it."""
-    data = read_bytes(path, what, max_bytes)
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(f"{path}: not a UTF-8 text file (byte {exc.start}: {exc.reason})"
-                            ) from None
-
-
-def parse_json(text: str, source: str) -> Any:
-    """JSON text as Python data; every failure (syntax, 20,000 nested arrays, a number
-    of 5,000 digits) a ScenarioError naming ``source``."""
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ScenarioError(
-            f"{source}: not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"
-        ) from None
-    except RecursionError:
-        raise ScenarioError(f"{source}: not a usable JSON file (nested too deeply)") from None
-    except ValueError as exc:  # e.g. an integer beyond Python's digit limit
-        raise ScenarioError(f"{source}: not a usable JSON file ({exc})") from None
-
-
-def read_json(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> Any:
-    """A JSON file (UTF-8, at most ``max_bytes``) as Python data, or a ScenarioError."""
-    return parse_json(read_text(path, what, max_bytes), str(path))

@@ -43,7 +43,8 @@ def test_builtin_maps_load_from_an_installed_wheel(wheel, tmp_path):
         "import pymoo_hmobbpso, pathlib; from pymoo_hmobbpso import Scenario;"
         "assert pathlib.Path(pymoo_hmobbpso.__file__).is_relative_to(pathlib.Path.cwd());"
         "print(','.join(Scenario.builtin_names())); print(Scenario.builtin('paper-exp1').name);"
-        "assert Scenario.builtin('floor-plan').grid is not None"
+        "assert Scenario.builtin('floor-plan').grid is not None;"
+        "assert 'floor-plan' in Scenario.builtin_names(grids=True)"
     )
     env = dict(os.environ, PYTHONPATH=str(target))
     res = subprocess.run([sys.executable, "-c", code], cwd=target, env=env, check=True,

@@ -29,9 +29,9 @@ import shapely
 from shapely.geometry import Polygon
 
 from pymoo_hmobbpso.errors import ScenarioError
-from pymoo_hmobbpso.scenario import COORD_LIMIT, Scenario, read_bytes, read_text
+from pymoo_hmobbpso.importers._common import COORD_LIMIT, read_bytes, read_text
 
-__all__ = ["OccupancyGrid", "read_occupancy_grid", "grid_polygons", "scenario_from_grid",
+__all__ = ["OccupancyGrid", "read_occupancy_grid", "grid_polygons", "scenario_args_from_grid",
            "write_occupancy_grid", "MODES", "MAX_YAML_BYTES", "MAX_GRID_CELLS"]
 
 #: The ``mode`` values of map_server.
@@ -222,7 +222,7 @@ def read_occupancy_grid(path: str | Path, resolution: float | None = None,
     Arguments given here override the YAML's. For a bare image ``resolution`` defaults to
     1 and ``origin`` to (0, 0). Returns the grid and the YAML's other keys (``start``,
     ``target``, ``name``, ``description``, ``robot_radius`` are used by
-    :func:`scenario_from_grid`).
+    :func:`scenario_args_from_grid`).
     """
     p = Path(path)
     src = str(p)
@@ -364,12 +364,15 @@ def _endpoint(value: Any, what: str, grid: OccupancyGrid, unknown: str) -> tuple
     return x, y
 
 
-def scenario_from_grid(path: str | Path | OccupancyGrid, start: Sequence[float] | None = None,
-                       target: Sequence[float] | None = None, robot_radius: float | None = None,
-                       unknown: str = "occupied", tolerance: float | None = None,
-                       min_speck_area: float = 0.0, name: str | None = None,
-                       **read_options: Any) -> Scenario:
-    """A :class:`~pymoo_hmobbpso.Scenario` from an occupancy grid file (or grid).
+def scenario_args_from_grid(path: str | Path | OccupancyGrid,
+                            start: Sequence[float] | None = None,
+                            target: Sequence[float] | None = None,
+                            robot_radius: float | None = None, unknown: str = "occupied",
+                            tolerance: float | None = None, min_speck_area: float = 0.0,
+                            name: str | None = None, **read_options: Any
+                            ) -> tuple[dict[str, Any], OccupancyGrid]:
+    """The :class:`~pymoo_hmobbpso.Scenario` arguments of an occupancy grid file (or grid),
+    and the grid: what :meth:`Scenario.from_occupancy_grid` builds its scenario from.
 
     Parameters
     ----------
@@ -411,13 +414,8 @@ def scenario_from_grid(path: str | Path | OccupancyGrid, start: Sequence[float] 
         h, w = grid.shape
         desc = (f"occupancy grid {Path(src).name}: {w} x {h} cells of {grid.resolution:g}, "
                 f"unknown as {unknown}, tolerance {tol:g}")
-    try:
-        sc = Scenario(s, t, polys, bounds=grid.extent, robot_radius=r, name=nm,
-                      description=str(desc))
-    except ScenarioError as exc:
-        raise ScenarioError(f"{src}: {exc}") from None
-    sc.grid = grid
-    return sc
+    return dict(start=s, target=t, obstacles=polys, bounds=grid.extent, robot_radius=r,
+                name=nm, description=str(desc)), grid
 
 
 def write_occupancy_grid(grid: OccupancyGrid, yaml_path: str | Path,

@@ -26,9 +26,9 @@ from shapely.errors import GEOSException
 from shapely.geometry import GeometryCollection, MultiPolygon, Polygon
 
 from pymoo_hmobbpso.errors import ScenarioError
-from pymoo_hmobbpso.scenario import Scenario, read_json, read_text
+from pymoo_hmobbpso.importers._common import read_json, read_text
 
-__all__ = ["scenario_from_geojson", "scenario_from_wkt", "GEOGRAPHIC_CRS"]
+__all__ = ["scenario_args_from_geojson", "scenario_args_from_wkt", "GEOGRAPHIC_CRS"]
 
 #: ``crs`` names read as longitude/latitude.
 GEOGRAPHIC_CRS = ("4326", "crs84", "4269", "4258", "wgs84", "wgs 84")
@@ -130,7 +130,8 @@ def _bounds(obstacles: list, points: list, pad: float = 0.05) -> tuple[float, ..
 
 
 def _build(obstacles: list, start: Any, target: Any, bounds: Any, robot_radius: float,
-           name: str | None, source: str, description: str | None = None) -> Scenario:
+           name: str | None, source: str, description: str | None = None
+           ) -> tuple[dict[str, Any], str]:
     for key, v in (("start", start), ("target", target)):
         if v is None:
             raise ScenarioError(f"{source}: no {key} given (and no Point feature with role "
@@ -140,20 +141,20 @@ def _build(obstacles: list, start: Any, target: Any, bounds: Any, robot_radius: 
             bounds = _bounds(obstacles, [list(start), list(target)])
         except (TypeError, ValueError, OverflowError):
             bounds = None  # the Scenario reports the bad endpoint
-    try:
-        return Scenario(start, target, obstacles, bounds=bounds if bounds is not None else
-                        (0.0, 0.0, 100.0, 100.0), robot_radius=robot_radius, name=name,
-                        description=description)
-    except ScenarioError as exc:
-        raise ScenarioError(f"{source}: {exc}") from None
+    return dict(start=start, target=target, obstacles=obstacles,
+                bounds=bounds if bounds is not None else (0.0, 0.0, 100.0, 100.0),
+                robot_radius=robot_radius, name=name, description=description), source
 
 
-def scenario_from_geojson(path_or_data: str | Path | dict, start: Sequence[float] | None = None,
-                          target: Sequence[float] | None = None,
-                          bounds: Sequence[float] | None = None,
-                          robot_radius: float | None = None, coordinates: str = "auto",
-                          name: str | None = None, source: str | None = None) -> Scenario:
-    """A scenario from a GeoJSON FeatureCollection, Feature or geometry.
+def scenario_args_from_geojson(path_or_data: str | Path | dict,
+                               start: Sequence[float] | None = None,
+                               target: Sequence[float] | None = None,
+                               bounds: Sequence[float] | None = None,
+                               robot_radius: float | None = None, coordinates: str = "auto",
+                               name: str | None = None, source: str | None = None
+                               ) -> tuple[dict[str, Any], str]:
+    """The Scenario arguments of a GeoJSON FeatureCollection, Feature or geometry, and the
+    source's name (what :meth:`Scenario.from_geojson` builds from).
 
     Every Polygon (and each polygon of a MultiPolygon) is one obstacle, inner rings its
     holes. Point features with ``properties.role`` ``"start"``/``"target"`` give the
@@ -215,11 +216,12 @@ def _wkt_obstacles(g: Any, source: str) -> list:
                         f"MultiPolygon or a GeometryCollection of them)")
 
 
-def scenario_from_wkt(text_or_path: str | Path, start: Sequence[float],
-                      target: Sequence[float], bounds: Sequence[float] | None = None,
-                      robot_radius: float = 0.0, name: str | None = None) -> Scenario:
-    """A scenario from WKT text or a ``.wkt`` file (Polygon, MultiPolygon or a
-    GeometryCollection of them; holes kept). Coordinates are planar."""
+def scenario_args_from_wkt(text_or_path: str | Path, start: Sequence[float],
+                           target: Sequence[float], bounds: Sequence[float] | None = None,
+                           robot_radius: float = 0.0, name: str | None = None
+                           ) -> tuple[dict[str, Any], str]:
+    """The Scenario arguments of WKT text or a ``.wkt`` file (Polygon, MultiPolygon or a
+    GeometryCollection of them; holes kept; planar coordinates), and the source's name."""
     s = str(text_or_path)
     if isinstance(text_or_path, Path) or s.lower().endswith(".wkt") or (
             "(" not in s and Path(s).exists()):

@@ -1,0 +1,67 @@
+"""Limits and file reading shared by the scenario reader and the importers: every failure a
+:class:`~pymoo_hmobbpso.errors.ScenarioError` naming the file."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from pymoo_hmobbpso.errors import ScenarioError
+
+__all__ = ["COORD_LIMIT", "MIN_EXTENT", "MAX_FILE_BYTES", "read_bytes", "read_text",
+           "parse_json", "read_json"]
+
+#: Largest coordinate magnitude accepted (bounds, start, target, vertices, radius).
+COORD_LIMIT = 1e9
+#: Smallest workspace side accepted; a side must also be >= 1e-4 x the largest |bound|.
+MIN_EXTENT = 1e-6
+#: Largest scenario, GeoJSON or WKT file read (bytes).
+MAX_FILE_BYTES = 64 * 2**20
+
+
+# ---------------------------------------------------------------------- reading files
+def read_bytes(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> bytes:
+    """The file's bytes, or a ScenarioError naming it (unreadable, or over ``max_bytes``)."""
+    try:
+        size = path.stat().st_size
+        if size > max_bytes:
+            raise ScenarioError(f"{path}: {what} is {size:,} bytes, over the limit of "
+                                f"{max_bytes:,} bytes")
+        with path.open("rb") as fh:
+            data = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise ScenarioError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
+    if len(data) > max_bytes:
+        raise ScenarioError(f"{path}: {what} is over the limit of {max_bytes:,} bytes")
+    return data
+
+
+def read_text(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> str:
+    """The file as UTF-8 text, or a ScenarioError naming it."""
+    data = read_bytes(path, what, max_bytes)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not a UTF-8 text file (byte {exc.start}: {exc.reason})"
+                            ) from None
+
+
+def parse_json(text: str, source: str) -> Any:
+    """JSON text as Python data; every failure (syntax, 20,000 nested arrays, a number
+    of 5,000 digits) a ScenarioError naming ``source``."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ScenarioError(
+            f"{source}: not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"
+        ) from None
+    except RecursionError:
+        raise ScenarioError(f"{source}: not a usable JSON file (nested too deeply)") from None
+    except ValueError as exc:  # e.g. an integer beyond Python's digit limit
+        raise ScenarioError(f"{source}: not a usable JSON file ({exc})") from None
+
+
+def read_json(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> Any:
+    """A JSON file (UTF-8, at most ``max_bytes``) as Python data, or a ScenarioError."""
+    return parse_json(read_text(path, what, max_bytes), str(path))
