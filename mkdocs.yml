@@ -54,6 +54,7 @@ nav:
       - Command line: cli.md
       - Scenario files: scenario-format.md
       - Built-in maps: maps.md
+      - Real maps (grids, GeoJSON): real-maps.md
       - Python API: api.md
       - Security and limits: security.md
   - Method:

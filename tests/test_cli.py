@@ -121,7 +121,7 @@ def test_scenarios_lists_every_builtin(capsys):
     lines = out.splitlines()
     assert lines[0].split()[:2] == ["name", "obstacles"]
     listed = [ln.split()[0] for ln in lines[1:]]
-    assert listed == Scenario.builtin_names()
+    assert listed == Scenario.builtin_names(grids=True) and "floor-plan" in listed
     row = next(ln for ln in lines if ln.startswith("paper-exp1"))
     assert "(10.311, 68.857)" in row and "(90.593, 29.846)" in row
     code, out, _ = run_cli(capsys, "scenarios", "--long")

@@ -131,8 +131,8 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_scenarios(args: argparse.Namespace) -> int:
-    """List the built-in maps."""
-    names = Scenario.builtin_names()
+    """List the built-in maps, the occupancy-grid ones (e.g. floor-plan) included."""
+    names = Scenario.builtin_names(grids=True)
     if not names:
         print("no built-in scenarios installed")
         return 0
