@@ -34,8 +34,9 @@ from functools import cached_property
 
 import numpy as np
 import shapely
-from numba import njit
 from shapely.geometry import Polygon
+
+from pymoo_hmobbpso.compiled import cached_njit
 
 __all__ = [
     "TOUCH_TOL",
@@ -163,7 +164,7 @@ def _ring(poly: Polygon) -> np.ndarray:
     return _ccw(v)
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _find(face, a):  # pragma: no cover - compiled
     while face[a] != a:
         face[a] = face[face[a]]
@@ -171,7 +172,7 @@ def _find(face, a):  # pragma: no cover - compiled
     return a
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _merge_triangles(P, tri):  # pragma: no cover - compiled
     """Hertel-Mehlhorn: remove every inessential diagonal of a triangulation, one pass.
 
@@ -329,7 +330,7 @@ def convex_decomposition(polygons: list[Polygon], tol: float = TOUCH_TOL) -> Con
 
 
 # ---------------------------------------------------------------------- the index
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _build_bvh(bbox, leaf_size):  # pragma: no cover - compiled
     """Median-split BVH over boxes. Node i's children are child[i] and child[i] + 1
     (child[i] = -1 for a leaf holding perm[lo[i]:hi[i]])."""
@@ -402,7 +403,7 @@ def _build_bvh(bbox, leaf_size):  # pragma: no cover - compiled
         hi[:n_nodes].copy(), perm
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _node_owners(child, lo, hi, perm, owner):  # pragma: no cover - compiled
     """The one obstacle all parts under a node belong to, or -1 (lets a walk skip a node
     whose obstacle the segment already hit)."""
@@ -418,7 +419,7 @@ def _node_owners(child, lo, hi, perm, owner):  # pragma: no cover - compiled
 
 
 # ---------------------------------------------------------------------- kernels
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _point_segment_sq(px, py, ax, ay, bx, by):  # pragma: no cover - compiled
     dx = bx - ax
     dy = by - ay
@@ -436,7 +437,7 @@ def _point_segment_sq(px, py, ax, ay, bx, by):  # pragma: no cover - compiled
     return ex * ex + ey * ey
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _segment_polygon_distance(ax, ay, bx, by, verts, s0, n, stop):  # pragma: no cover
     """Exact distance from segment ab to the closed convex CCW polygon verts[s0:s0+n].
 
@@ -487,7 +488,7 @@ def _segment_polygon_distance(ax, ay, bx, by, verts, s0, n, stop):  # pragma: no
     return np.sqrt(best)
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _segment_polygon_distance_xfirst(ax, ay, bx, by, verts, s0, n, stop):  # pragma: no cover
     """:func:`_segment_polygon_distance` with the cheap crossing tests first: the same
     value when the distance is > ``stop``, a value <= ``stop`` otherwise (the same
@@ -511,7 +512,7 @@ def _segment_polygon_distance_xfirst(ax, ay, bx, by, verts, s0, n, stop):  # pra
     return _segment_polygon_distance(ax, ay, bx, by, verts, s0, n, stop)
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _walls_min(Wi, walls, best):  # pragma: no cover - compiled
     for s in range(Wi.shape[0]):
         x = Wi[s, 0]
@@ -524,7 +525,7 @@ def _walls_min(Wi, walls, best):  # pragma: no cover - compiled
     return best
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _path_cv_dist(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist):
     """Collision degree and clearance of one polyline Wi (M, 2), scanning every part."""
     M = Wi.shape[0]
@@ -565,7 +566,7 @@ def _path_cv_dist(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, want_d
     return count, best
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, bx0, by0, bx1, by1, inv_len,
                      slack):  # pragma: no cover - compiled
     """A lower bound of the distance from segment ab to the box: the larger of the gap
@@ -591,7 +592,7 @@ def _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, bx0, by0, bx1, by1, inv
     return lb
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist,
                         nbox, child, lo, hi, perm, nown, slack, stamp, seg0):  # pragma: no cover
     """As :func:`_path_cv_dist`, walking the BVH; ``stamp`` (n_obstacles,) marks the
@@ -679,7 +680,7 @@ def _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, 
     return count, best
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _paths_kernel(W, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist, cv, dmin,
                   use_index, nbox, child, lo, hi, perm, nown, slack, n_obstacles):
     stamp = np.full(max(n_obstacles, 1), -1, np.int64)
@@ -696,7 +697,7 @@ def _paths_kernel(W, verts, offsets, owner, bbox, tol, walls, use_walls, want_di
         dmin[i] = d
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _encoded_kernel(X, xs, origin, target, u, nrm, alpha, verts, offsets, owner, bbox, tol,
                     walls, use_walls, F, cv, use_index, nbox, child, lo, hi, perm, nown, slack,
                     n_obstacles):  # pragma: no cover - compiled

@@ -171,3 +171,23 @@ def test_bad_waypoint_shape():
     parts = convex_decomposition([Polygon([(0, 0), (1, 0), (0, 1)])])
     with pytest.raises(ValueError, match="shape"):
         path_collisions_and_clearance(np.zeros((3, 1, 2)), parts)
+
+
+def test_kernels_work_when_no_cache_folder_is_writable():
+    """A read-only package folder and HOME leave numba no cache locator: the kernels then
+    compile in memory instead of failing at import (every command used to crash)."""
+    import subprocess
+    import sys
+
+    code = ("import numba.core.caching as caching\n"
+            "caching.CacheImpl._locator_classes = []\n"
+            "import numpy as np\n"
+            "from pymoo_hmobbpso import PathPlanning, Scenario\n"
+            "from pymoo_hmobbpso.app.cli import main\n"
+            "p = PathPlanning(Scenario.builtin('paper-exp1'))\n"
+            "print(p.evaluate(np.zeros((2, 8)), return_values_of=['G']).ravel().tolist())\n"
+            "try:\n    main(['--version'])\nexcept SystemExit as e:\n    print('exit', e.code)\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert "[6.0, 6.0]" in proc.stdout and "exit 0" in proc.stdout

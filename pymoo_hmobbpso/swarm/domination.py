@@ -15,7 +15,8 @@ the constraint degree (pymoo's CV), 0 iff feasible.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from pymoo_hmobbpso.compiled import cached_njit
 
 __all__ = [
     "dominates",
@@ -125,7 +126,7 @@ def _stable_orders(F: np.ndarray) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------- compiled kernels
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _unique_rows(F):  # pragma: no cover - compiled
     n, k = F.shape
     keep = np.ones(n, dtype=np.bool_)
@@ -143,7 +144,7 @@ def _unique_rows(F):  # pragma: no cover - compiled
     return keep
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _non_dominated(F, candidate):  # pragma: no cover - compiled
     """Among rows with candidate[i], those no other candidate dominates."""
     n, k = F.shape
@@ -168,7 +169,7 @@ def _non_dominated(F, candidate):  # pragma: no cover - compiled
     return out
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _crowding(F, order, alive):  # pragma: no cover - compiled
     """Crowding distance of the alive rows (others: nan); order is (k, n) per-objective sort."""
     n, k = F.shape
@@ -201,7 +202,7 @@ def _crowding(F, order, alive):  # pragma: no cover - compiled
     return cd
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _truncate(F, order, n_keep, keys):  # pragma: no cover - compiled
     n = F.shape[0]
     alive = np.ones(n, dtype=np.bool_)
