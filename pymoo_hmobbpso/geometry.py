@@ -37,6 +37,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from pymoo_hmobbpso.compiled import cached_njit
+from pymoo_hmobbpso.errors import HMOBBPSOError
 
 __all__ = [
     "TOUCH_TOL",
@@ -796,7 +797,7 @@ def path_collisions_and_clearance(
     """
     W = np.ascontiguousarray(W, dtype=np.float64)
     if W.ndim != 3 or W.shape[2] != 2 or W.shape[1] < 2:
-        raise ValueError(f"waypoints must have shape (N, M>=2, 2), got {W.shape}")
+        raise HMOBBPSOError(f"waypoints must have shape (N, M>=2, 2), got {W.shape}")
     n = W.shape[0]
     cv = np.zeros(n, dtype=np.int64)
     d = np.empty(n, dtype=np.float64)
@@ -804,6 +805,17 @@ def path_collisions_and_clearance(
     geo, idx = _kernel_args(parts, tol, index)
     _paths_kernel(W, *geo, wall_arr, walls is not None, bool(clearance), cv, d, *idx)
     return cv, d
+
+
+def _check_shape(a: np.ndarray, shape: tuple[int | None, ...], name: str) -> None:
+    """An error unless ``a`` has ``shape`` (None: any length): the compiled kernels
+    index their arrays without bounds checks."""
+    ok = a.ndim == len(shape) and all(s is None or s == n for s, n in zip(shape, a.shape,
+                                                                          strict=True))
+    if not ok:
+        want = "(" + ", ".join("N" if s is None else str(s) for s in shape) + \
+            ("," if len(shape) == 1 else "") + ")"
+        raise HMOBBPSOError(f"{name} must have shape {want}, got {a.shape}")
 
 
 def evaluate_encoded(
@@ -820,13 +832,18 @@ def evaluate_encoded(
     ``tol`` and ``index`` as in :func:`path_collisions_and_clearance`.
     """
     X = np.ascontiguousarray(X, dtype=np.float64)
+    xs = np.ascontiguousarray(xs, dtype=np.float64)
+    _check_shape(xs, (None,), "xs")
+    _check_shape(X, (None, xs.shape[0] - 2), "X")
+    for name, v in (("origin", origin), ("target", target), ("u", u), ("normal", normal)):
+        _check_shape(np.asarray(v), (2,), name)
     n = X.shape[0]
     F = np.empty((n, 3))
     cv = np.zeros(n, dtype=np.int64)
     wall_arr = np.asarray(walls if walls is not None else (0.0, 0.0, 0.0, 0.0), dtype=np.float64)
     f64 = np.float64
     geo, idx = _kernel_args(parts, tol, index)
-    _encoded_kernel(X, np.asarray(xs, f64), np.asarray(origin, f64), np.asarray(target, f64),
+    _encoded_kernel(X, xs, np.asarray(origin, f64), np.asarray(target, f64),
                     np.asarray(u, f64), np.asarray(normal, f64), float(alpha), *geo, wall_arr,
                     walls is not None, F, cv, *idx)
     return F, cv

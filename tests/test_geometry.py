@@ -191,3 +191,19 @@ def test_kernels_work_when_no_cache_folder_is_writable():
                           timeout=600)
     assert proc.returncode == 0, proc.stderr
     assert "[6.0, 6.0]" in proc.stdout and "exit 0" in proc.stdout
+
+
+@pytest.mark.parametrize("n_cols", [7, 9, 20])
+def test_evaluate_encoded_checks_the_shape_the_kernel_trusts(n_cols):
+    from pymoo_hmobbpso import PathPlanning, Scenario
+    from pymoo_hmobbpso.errors import HMOBBPSOError
+    from pymoo_hmobbpso.geometry import evaluate_encoded
+
+    p = PathPlanning(Scenario.builtin("paper-exp1"))
+    sc = p.scenario
+    with pytest.raises(HMOBBPSOError, match=r"X must have shape \(N, 8\)"):
+        evaluate_encoded(np.zeros((1, n_cols)), p.all_x, sc.start, sc.target, p.u, p.normal,
+                         1.0, sc.parts)
+    with pytest.raises(HMOBBPSOError, match=r"u must have shape \(2,\)"):
+        evaluate_encoded(np.zeros((1, 8)), p.all_x, sc.start, sc.target, p.u[:1], p.normal,
+                         1.0, sc.parts)
