@@ -173,6 +173,7 @@ def _find(face, a):  # pragma: no cover - compiled
     return a
 
 
+# long: a compiled kernel; its half-edge loops share a dozen arrays in one loop nest
 @cached_njit(nogil=True)
 def _merge_triangles(P, tri):  # pragma: no cover - compiled
     """Hertel-Mehlhorn: remove every inessential diagonal of a triangulation, one pass.
@@ -331,6 +332,7 @@ def convex_decomposition(polygons: list[Polygon], tol: float = TOUCH_TOL) -> Con
 
 
 # ---------------------------------------------------------------------- the index
+# long: a compiled kernel; the median split and the node stack are one loop nest
 @cached_njit(nogil=True)
 def _build_bvh(bbox, leaf_size):  # pragma: no cover - compiled
     """Median-split BVH over boxes. Node i's children are child[i] and child[i] + 1
@@ -593,6 +595,7 @@ def _box_lower_bound(ax, ay, bx, by, sx0, sy0, sx1, sy1, bx0, by0, bx1, by1, inv
     return lb
 
 
+# long: a compiled hot-path kernel: BVH walk, hit stamps and clearance bound in one loop
 @cached_njit(nogil=True)
 def _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist,
                         nbox, child, lo, hi, perm, nown, slack, stamp, seg0):  # pragma: no cover

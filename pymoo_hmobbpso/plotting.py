@@ -23,6 +23,7 @@ from matplotlib.patches import PathPatch, Rectangle
 from matplotlib.patches import Polygon as PolygonPatch
 from matplotlib.path import Path as MplPath
 
+from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.problem import OBJECTIVES
 from pymoo_hmobbpso.scenario import Scenario
 
@@ -67,7 +68,7 @@ def objective_column(color_by: str | int) -> int:
         return int(color_by)
     if color_by in OBJECTIVES:
         return OBJECTIVES.index(color_by)
-    raise ValueError(
+    raise HMOBBPSOError(
         f"color_by must be one of {', '.join(OBJECTIVES)} or a column index, got {color_by!r}"
     )
 
@@ -277,7 +278,7 @@ def plot_front(
     F = np.atleast_2d(np.asarray(F, dtype=float))
     n_obj = F.shape[1]
     if n_obj not in (2, 3):
-        raise ValueError(f"plot_front draws 2 or 3 objectives, F has {n_obj} columns")
+        raise HMOBBPSOError(f"plot_front draws 2 or 3 objectives, F has {n_obj} columns")
     if labels is None:
         labels = ([OBJECTIVE_LABELS[o] for o in OBJECTIVES] if n_obj == 3
                   else [f"f{k + 1}" for k in range(n_obj)])
@@ -285,7 +286,7 @@ def plot_front(
         ax = _new_axes("3d" if n_obj == 3 else None)
     is3d = getattr(ax, "name", "") == "3d"
     if n_obj == 3 and not is3d:
-        raise ValueError("plot_front needs a 3-D Axes (projection='3d') for three objectives")
+        raise HMOBBPSOError("plot_front needs a 3-D Axes (projection='3d') for three objectives")
     style: dict[str, Any] = {"s": 36, "edgecolors": "black", "linewidths": 0.5, "zorder": 3}
     if color_by is not None and len(F) > 0 and n_obj == 3:
         style.update(c=F[:, objective_column(color_by)], cmap=cmap)
@@ -351,7 +352,7 @@ def reference_paths(problem: PathPlanning,
     out: dict[str, Any] = {}
     for name in which:
         if name not in makers:
-            raise ValueError(f"unknown reference path {name!r}; known: {', '.join(makers)}")
+            raise HMOBBPSOError(f"unknown reference path {name!r}; known: {', '.join(makers)}")
         try:
             out[name] = makers[name]()
         except planners.NoPathError:

@@ -30,6 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pymoo_hmobbpso.checks import check_float
+from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.geometry import path_collisions_and_clearance
 from pymoo_hmobbpso.problem import PathPlanning
 
@@ -91,7 +93,7 @@ class Fillet:
 # ====================================================================== objectives
 def _check_problem(problem: object) -> PathPlanning:
     if not isinstance(problem, PathPlanning):
-        raise ValueError(f"problem must be a PathPlanning, got {type(problem).__name__}")
+        raise HMOBBPSOError(f"problem must be a PathPlanning, got {type(problem).__name__}")
     return problem
 
 
@@ -152,36 +154,36 @@ def path_objectives(problem: PathPlanning,
 def _as_paths(problem: PathPlanning, X, paths) -> list[np.ndarray]:
     sc = problem.scenario
     if (X is None) == (paths is None):
-        raise ValueError("give exactly one of X (decision vectors) and paths (waypoint arrays)")
+        raise HMOBBPSOError("give exactly one of X (decision vectors) and paths (waypoint arrays)")
     if X is not None:
         try:
             X2 = np.asarray(X, dtype=float)
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"X must be a numeric array of shape (N, {problem.n_var})") from exc
+            raise HMOBBPSOError(f"X must be a numeric array of shape (N, {problem.n_var})") from exc
         if X2.ndim == 1 and X2.size == problem.n_var:
             X2 = X2[None]
         if X2.ndim != 2 or X2.shape[1] != problem.n_var:
-            raise ValueError(f"X must have shape (N, {problem.n_var}), got {X2.shape}")
+            raise HMOBBPSOError(f"X must have shape (N, {problem.n_var}), got {X2.shape}")
         if not np.all(np.isfinite(X2)):
-            raise ValueError("X has a non-finite value (NaN or inf)")
+            raise HMOBBPSOError("X has a non-finite value (NaN or inf)")
         return list(problem.waypoints(X2)) if len(X2) else []
     if isinstance(paths, np.ndarray) and paths.ndim == 2:
-        raise ValueError("paths must be a list of (k, 2) arrays (or an (N, k, 2) array), "
+        raise HMOBBPSOError("paths must be a list of (k, 2) arrays (or an (N, k, 2) array), "
                          f"got one array of shape {paths.shape}")
     out = []
     for i, p in enumerate(paths):
         try:
             W = np.array(p, dtype=float)
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"paths[{i}] must be a (k, 2) array of numbers") from exc
+            raise HMOBBPSOError(f"paths[{i}] must be a (k, 2) array of numbers") from exc
         if W.ndim != 2 or W.shape[1] != 2 or len(W) < 2:
-            raise ValueError(f"paths[{i}] must have shape (k >= 2, 2), got {W.shape}")
+            raise HMOBBPSOError(f"paths[{i}] must have shape (k >= 2, 2), got {W.shape}")
         if not np.all(np.isfinite(W)):
-            raise ValueError(f"paths[{i}] has a non-finite coordinate (NaN or inf)")
+            raise HMOBBPSOError(f"paths[{i}] has a non-finite coordinate (NaN or inf)")
         scale = max(1.0, float(np.abs(sc.start).max()), float(np.abs(sc.target).max()))
         for end, want, what in ((W[0], sc.start, "start"), (W[-1], sc.target, "target")):
             if np.hypot(*(end - want)) > 1e-9 * scale:
-                raise ValueError(f"paths[{i}] must begin at the start and end at the target; "
+                raise HMOBBPSOError(f"paths[{i}] must begin at the start and end at the target; "
                                  f"its {what} point is {tuple(end)}, not {tuple(want)}")
         W[0], W[-1] = sc.start, sc.target
         keep = np.ones(len(W), dtype=bool)
@@ -314,6 +316,26 @@ def _fillet_corner(a, v, b, r):
     return p1, p2, centre, phi, side
 
 
+def _largest_free_arc(a, v, b, phi: float, rmax: float, arc_step: float, parts, walls,
+                      need: float) -> tuple[np.ndarray | None, float]:
+    """The fillet arc at corner ``v`` (between ``a`` and ``b``, turning by ``phi``) of the
+    largest radius <= ``rmax`` (halving down to rmax / 1024) that keeps the corner
+    collision-free with clearance >= ``need``; (None, 0) when none does."""
+    r = rmax
+    while r >= rmax / 1024:
+        p1, p2, centre, _, side = _fillet_corner(a, v, b, r)
+        n_arc = max(1, int(np.ceil(phi * _DEG / arc_step)))
+        start = np.arctan2(*(p1 - centre)[::-1])
+        ang = start + side * phi * np.arange(n_arc + 1) / n_arc
+        arc = centre + r * np.column_stack([np.cos(ang), np.sin(ang)])
+        arc[0], arc[-1] = p1, p2
+        cv, d = path_collisions_and_clearance(np.vstack([a, arc, b])[None], parts, walls=walls)
+        if cv[0] == 0 and d[0] >= need:
+            return arc, r
+        r /= 2
+    return None, 0.0
+
+
 def fillet(problem: PathPlanning, path: np.ndarray, radius: float,
            arc_step: float = 5.0, min_clearance: float | None = None) -> Fillet:
     """Round every inner corner of ``path`` with a circular arc of radius at most ``radius``.
@@ -331,19 +353,12 @@ def fillet(problem: PathPlanning, path: np.ndarray, radius: float,
     1/r used (inf if a corner turning by more than ``arc_step`` stayed sharp).
     """
     problem = _check_problem(problem)
-    try:
-        radius = float(radius)
-        arc_step = float(arc_step)
-    except (TypeError, ValueError) as exc:
-        raise ValueError("radius and arc_step must be numbers") from exc
-    if not np.isfinite(radius) or radius <= 0:
-        raise ValueError(f"radius must be a finite number > 0, got {radius!r}")
-    if not (0 < arc_step <= 90):
-        raise ValueError(f"arc_step must be in (0, 90] degrees, got {arc_step!r}")
+    radius = check_float(radius, "radius", 0.0, low_open=True)
+    arc_step = check_float(arc_step, "arc_step (degrees)", 0.0, 90.0, low_open=True)
     P = _as_paths(problem, None, [path])[0]
     F0, cv0, d0 = path_objectives(problem, [P])
     if cv0[0] > 0:
-        raise ValueError("path must be collision-free")
+        raise HMOBBPSOError("path must be collision-free")
     need = float(d0[0]) if min_clearance is None else float(min_clearance)
     parts, walls = problem.scenario.parts, _walls(problem)
     out = [P[0]]
@@ -360,24 +375,11 @@ def fillet(problem: PathPlanning, path: np.ndarray, radius: float,
         room_in = la if i == 1 else np.hypot(*(v - P[i - 1])) / 2
         room_out = lb if i == len(P) - 2 else lb / 2
         rmax = min(radius, min(room_in, room_out) / np.tan(phi / 2))
-        done = False
-        r = rmax
-        while r >= rmax / 1024 and not done:
-            p1, p2, centre, phi_, side = _fillet_corner(a, v, b, r)
-            n_arc = max(1, int(np.ceil(phi * _DEG / arc_step)))
-            start = np.arctan2(*(p1 - centre)[::-1])
-            ang = start + side * phi * np.arange(n_arc + 1) / n_arc
-            arc = centre + r * np.column_stack([np.cos(ang), np.sin(ang)])
-            arc[0], arc[-1] = p1, p2
-            piece = np.vstack([a, arc, b])
-            cv, d = path_collisions_and_clearance(piece[None], parts, walls=walls)
-            if cv[0] == 0 and d[0] >= need:
-                out.extend(arc)
-                kmax = max(kmax, 1.0 / r)
-                done = True
-            else:
-                r /= 2
-        if not done:
+        arc, r = _largest_free_arc(a, v, b, phi, rmax, arc_step, parts, walls, need)
+        if arc is not None:
+            out.extend(arc)
+            kmax = max(kmax, 1.0 / r)
+        else:
             out.append(v)
             if phi * _DEG > arc_step:
                 kmax = np.inf
@@ -465,15 +467,15 @@ def refine_front(problem: PathPlanning, X: np.ndarray | None = None,
     problem = _check_problem(problem)
     src = _as_paths(problem, X, paths)
     if isinstance(sweeps, bool) or not isinstance(sweeps, (int, np.integer)) or sweeps < 0:
-        raise ValueError(f"sweeps must be an integer >= 0, got {sweeps!r}")
+        raise HMOBBPSOError(f"sweeps must be an integer >= 0, got {sweeps!r}")
     try:
         sp = [float(s) for s in spacings]
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"spacings must be a sequence of numbers, got {spacings!r}") from exc
+        raise HMOBBPSOError(f"spacings must be a sequence of numbers, got {spacings!r}") from exc
     if any(not np.isfinite(s) or s <= 0 for s in sp):
-        raise ValueError(f"spacings must be finite numbers > 0, got {spacings!r}")
+        raise HMOBBPSOError(f"spacings must be finite numbers > 0, got {spacings!r}")
     if smooth is not None and not (np.isfinite(float(smooth)) and float(smooth) > 0):
-        raise ValueError(f"smooth must be None or a fillet radius > 0, got {smooth!r}")
+        raise HMOBBPSOError(f"smooth must be None or a fillet radius > 0, got {smooth!r}")
     empty = RefinedFront(np.zeros((0, 3)), [], np.zeros(0), np.zeros(0, dtype=np.int64),
                          np.zeros((0, 3)), None if smooth is None else np.zeros(0))
     if not src:

@@ -88,3 +88,31 @@ def test_one_progress_bar_and_one_clock():
         ["0:00", "1:00", "1:01", "59:59", "1:00:00", "1:02:05", "0:00"]
     sources = [p.read_text(encoding="utf-8") for p in PACKAGE.rglob("*.py")]
     assert sum("def clock(" in s or "def _clock(" in s for s in sources) == 1
+
+
+def _code_lines(node: ast.FunctionDef) -> int:
+    """Lines of a function's body, its docstring left out."""
+    body = node.body
+    first = body[0]
+    if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant) and \
+            isinstance(first.value.value, str):
+        if len(body) == 1:
+            return 0
+        first = body[1]
+    return node.end_lineno - first.lineno + 1
+
+
+def test_library_functions_are_short_or_say_why():
+    """No library function over 60 lines of code without a '# long:' reason above it."""
+    too_long = []
+    for path in PACKAGE.rglob("*.py"):
+        if "app" in path.relative_to(PACKAGE).parts:
+            continue
+        lines = path.read_text(encoding="utf-8").splitlines()
+        for node in ast.walk(ast.parse("\n".join(lines))):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and \
+                    _code_lines(node) > 60:
+                top = min([node.lineno] + [d.lineno for d in node.decorator_list])
+                if not lines[top - 2].strip().startswith("# long:"):
+                    too_long.append(f"{path.relative_to(PACKAGE)}:{node.lineno} {node.name}")
+    assert not too_long

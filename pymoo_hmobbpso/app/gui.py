@@ -24,6 +24,7 @@ from matplotlib.backend_bases import FigureCanvasBase
 from matplotlib.figure import Figure
 from matplotlib.widgets import Button, CheckButtons, RadioButtons, TextBox
 
+from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.optimise import optimise
 from pymoo_hmobbpso.plotting import (
     HIGHLIGHT_COLOR,
@@ -77,7 +78,7 @@ class PlannerWindow:
                  fig: Figure | None = None) -> None:
         algorithm = check_algorithm(algorithm)
         if variant not in VARIANTS:
-            raise ValueError(f"unknown DE variant {variant!r}; known: {', '.join(VARIANTS)}")
+            raise HMOBBPSOError(f"unknown DE variant {variant!r}; known: {', '.join(VARIANTS)}")
         self.algorithm = algorithm
         self.variant = variant
         self.n_gen = self._check_n_gen(n_gen)
@@ -117,9 +118,9 @@ class PlannerWindow:
         try:
             n = int(n_gen)
         except (TypeError, ValueError):
-            raise ValueError(f"generations must be an integer >= 1, got {n_gen!r}") from None
+            raise HMOBBPSOError(f"generations must be an integer >= 1, got {n_gen!r}") from None
         if n < 1 or n != float(n_gen):
-            raise ValueError(f"generations must be an integer >= 1, got {n_gen!r}")
+            raise HMOBBPSOError(f"generations must be an integer >= 1, got {n_gen!r}")
         return n
 
     @staticmethod
@@ -205,7 +206,7 @@ class PlannerWindow:
     def set_variant(self, variant: str) -> None:
         """Select the DE variant of the swarms."""
         if variant not in VARIANTS:
-            raise ValueError(f"unknown DE variant {variant!r}; known: {', '.join(VARIANTS)}")
+            raise HMOBBPSOError(f"unknown DE variant {variant!r}; known: {', '.join(VARIANTS)}")
         self.variant = variant
         self._set_status(f"DE variant {variant}; press Run")
 
@@ -250,7 +251,7 @@ class PlannerWindow:
     def pick(self, index: int) -> dict[str, float]:
         """Highlight path ``index`` of the front; returns its objective values."""
         if self.F is None:
-            raise ValueError("no front yet: press Run first")
+            raise HMOBBPSOError("no front yet: press Run first")
         if not 0 <= int(index) < len(self.F):
             raise IndexError(f"path {index} does not exist; the front has {len(self.F)} paths")
         self.picked = int(index)
