@@ -171,3 +171,39 @@ def test_bad_waypoint_shape():
     parts = convex_decomposition([Polygon([(0, 0), (1, 0), (0, 1)])])
     with pytest.raises(ValueError, match="shape"):
         path_collisions_and_clearance(np.zeros((3, 1, 2)), parts)
+
+
+def test_kernels_work_when_no_cache_folder_is_writable():
+    """A read-only package folder and HOME leave numba no cache locator: the kernels then
+    compile in memory instead of failing at import (every command used to crash)."""
+    import subprocess
+    import sys
+
+    code = ("import numba.core.caching as caching\n"
+            "caching.CacheImpl._locator_classes = []\n"
+            "import numpy as np\n"
+            "from pymoo_hmobbpso import PathPlanning, Scenario\n"
+            "from pymoo_hmobbpso.app.cli import main\n"
+            "p = PathPlanning(Scenario.builtin('paper-exp1'))\n"
+            "print(p.evaluate(np.zeros((2, 8)), return_values_of=['G']).ravel().tolist())\n"
+            "try:\n    main(['--version'])\nexcept SystemExit as e:\n    print('exit', e.code)\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert "[6.0, 6.0]" in proc.stdout and "exit 0" in proc.stdout
+
+
+@pytest.mark.parametrize("n_cols", [7, 9, 20])
+def test_evaluate_encoded_checks_the_shape_the_kernel_trusts(n_cols):
+    from pymoo_hmobbpso import PathPlanning, Scenario
+    from pymoo_hmobbpso.errors import HMOBBPSOError
+    from pymoo_hmobbpso.geometry import evaluate_encoded
+
+    p = PathPlanning(Scenario.builtin("paper-exp1"))
+    sc = p.scenario
+    with pytest.raises(HMOBBPSOError, match=r"X must have shape \(N, 8\)"):
+        evaluate_encoded(np.zeros((1, n_cols)), p.all_x, sc.start, sc.target, p.u, p.normal,
+                         1.0, sc.parts)
+    with pytest.raises(HMOBBPSOError, match=r"u must have shape \(2,\)"):
+        evaluate_encoded(np.zeros((1, 8)), p.all_x, sc.start, sc.target, p.u[:1], p.normal,
+                         1.0, sc.parts)
