@@ -32,6 +32,7 @@ _EXPORTS = {
     "PlannerSampling": "planners",
     "NoPathError": "errors",
     "tradeoff_encoded_paths": "planners",
+    "plan": "plan",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]
