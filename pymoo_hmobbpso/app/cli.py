@@ -155,9 +155,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run(sub)
     _add_gui(sub)
 
+    from pymoo_hmobbpso.app.plan_command import add_command
     from pymoo_hmobbpso.app.study_commands import add_commands
 
     add_commands(sub)
+    add_command(sub)
     return parser
 
 

@@ -12,7 +12,8 @@ import numpy as np
 
 from pymoo_hmobbpso.app.arguments import CLIError
 
-__all__ = ["front_table", "reference_table", "front_json", "front_geojson"]
+__all__ = ["front_table", "reference_table", "front_json", "front_geojson", "paths_json",
+           "paths_geojson", "draw_paths"]
 
 
 def _clearance(problem: Any, X: np.ndarray) -> np.ndarray:
@@ -191,4 +192,96 @@ def _write_outputs(problem: Any, X: np.ndarray, F: np.ndarray, out: Path, title:
     props = {"scenario": problem.scenario.name, "algorithm": settings.get("algorithm")}
     written.append(out / "front.geojson")
     _write_json(written[-1], front_geojson(problem, X, F, props))
+    return written
+
+
+# ---------------------------------------------------------------- fronts given as polylines
+def paths_json(scenario: Any, paths: list[np.ndarray], F: np.ndarray, clearance: np.ndarray,
+               settings: dict[str, Any] | None = None) -> dict[str, Any]:
+    """:func:`front_json` for paths given as polylines (any number of vertices, no decision
+    vector): the same format, each path without ``x``."""
+    from pymoo_hmobbpso.problem import OBJECTIVES
+
+    return {
+        "format": "pymoo-hmobbpso-front",
+        "version": 1,
+        "scenario": scenario.to_dict(),
+        "settings": dict(settings or {}),
+        "objectives": list(OBJECTIVES),
+        "paths": [
+            {
+                "index": k,
+                "waypoints": np.asarray(W).tolist(),
+                "objectives": {o: float(F[k, j]) for j, o in enumerate(OBJECTIVES)},
+                "clearance": _json_number(clearance[k]),
+            }
+            for k, W in enumerate(paths)
+        ],
+    }
+
+
+def paths_geojson(paths: list[np.ndarray], F: np.ndarray, clearance: np.ndarray,
+                  properties: dict[str, Any] | None = None) -> dict[str, Any]:
+    """:func:`front_geojson` for paths given as polylines."""
+    from pymoo_hmobbpso.problem import OBJECTIVES
+
+    features = []
+    for k, W in enumerate(paths):
+        props = {"index": k, **{o: float(F[k, j]) for j, o in enumerate(OBJECTIVES)},
+                 "clearance": _json_number(clearance[k]), **(properties or {})}
+        features.append({"type": "Feature", "id": k,
+                         "geometry": {"type": "LineString",
+                                      "coordinates": np.asarray(W).tolist()},
+                         "properties": props})
+    return {"type": "FeatureCollection", "features": features}
+
+
+def draw_paths(ax: Any, scenario: Any, paths: list[np.ndarray], F: np.ndarray,
+               title: str | None = None) -> None:
+    """The map and polylines of any vertex count, coloured by length (as ``paths.png``)."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import Normalize
+
+    from pymoo_hmobbpso.plotting import OBJECTIVE_LABELS, plot_scenario
+
+    plot_scenario(scenario, ax=ax, title=title)
+    if not len(paths):
+        return
+    lo, hi = float(F[:, 0].min()), float(F[:, 0].max())
+    if hi <= lo:
+        lo, hi = lo - 1e-3 * abs(lo) - 1e-9, hi + 1e-3 * abs(hi) + 1e-9
+    coll = LineCollection([np.asarray(W) for W in paths], array=F[:, 0], cmap="viridis",
+                          norm=Normalize(lo, hi), lw=1.6, alpha=0.95, zorder=4)
+    ax.add_collection(coll)
+    cb = ax.figure.colorbar(coll, ax=ax, shrink=0.8, pad=0.02)
+    cb.set_label(OBJECTIVE_LABELS.get("length", "length"))
+
+
+def _write_path_outputs(scenario: Any, paths: list[np.ndarray], F: np.ndarray,
+                        clearance: np.ndarray, out: Path, title: str,
+                        settings: dict[str, Any]) -> list[Path]:
+    """:func:`_write_outputs` for polylines: paths.png, front.png, front.json, front.geojson."""
+    from matplotlib.figure import Figure
+
+    from pymoo_hmobbpso.plotting import plot_front
+
+    written = []
+    fig = Figure(figsize=(7.5, 6.5))
+    draw_paths(fig.add_subplot(), scenario, paths, F,
+               title=f"{title}: {_plural(len(paths), 'collision-free path')}")
+    written.append(out / "paths.png")
+    _save(fig, written[-1])
+
+    fig = Figure(figsize=(7.5, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    plot_front(F, ax=ax, title=f"{title}: Pareto front")
+    ax.set_box_aspect(None, zoom=0.88)
+    written.append(out / "front.png")
+    _save(fig, written[-1])
+
+    written.append(out / "front.json")
+    _write_json(written[-1], paths_json(scenario, paths, F, clearance, settings))
+    props = {"scenario": scenario.name, "algorithm": settings.get("algorithm")}
+    written.append(out / "front.geojson")
+    _write_json(written[-1], paths_geojson(paths, F, clearance, props))
     return written
