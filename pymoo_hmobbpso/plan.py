@@ -6,7 +6,8 @@ The package's best configuration, in one function (``docs/plan.md``):
    keeping a ladder of clearances (:func:`~pymoo_hmobbpso.encodings.clearance_routes`), each
    moved off the corners it would touch, so the front starts from the exact length-clearance
    trade-off of every homotopy class that ladder visits;
-2. **a swarm in the paper's frame** with m = max(8, ``n_lines="auto"``) lines, seeded by the
+2. **a swarm in the paper's frame** with m = max(8, ``n_lines="auto"``) lines (the search
+   capped at :data:`AUTO_CAP`), seeded by the
    exact encoded planners (``PlannerSampling``), for the smoothness-safety trade-offs;
 3. **a swarm in a route frame** along the true shortest path, seeded with the clearance
    routes projected onto its lines, for smooth variants of the shortest class;
@@ -44,10 +45,12 @@ from pymoo_hmobbpso.problem import PathPlanning
 from pymoo_hmobbpso.registry import ALGORITHMS, check_algorithm, display_name, make_algorithm
 from pymoo_hmobbpso.scenario import Scenario
 
-__all__ = ["Plan", "plan", "default_algorithm", "PLAN_EVALUATIONS"]
+__all__ = ["Plan", "plan", "default_algorithm", "PLAN_EVALUATIONS", "AUTO_CAP"]
 
 #: Evaluations of each of the two swarm runs when no time limit is given.
 PLAN_EVALUATIONS = 4000
+#: Largest m plan() tries for the S-T frame (the limit itself comes from the routes).
+AUTO_CAP = 32
 #: Shares of a time limit for the S-T-frame swarm and the route-frame swarm (the rest is
 #: left for the reference routes and the refinement).
 _TIME_SHARES = (0.4, 0.25)
@@ -193,7 +196,8 @@ def plan(scenario: Scenario, seed: int = 1, time_limit: float | None = None, *,
         return _TIME_SHARES[k] * time_limit
 
     # the paper's frame, m = max(8, auto), seeded by the exact encoded planners
-    auto = auto_lines(scenario, tol, alpha=alpha, wall_clearance=wall_clearance)
+    auto = auto_lines(scenario, tol, max_lines=AUTO_CAP, alpha=alpha,
+                      wall_clearance=wall_clearance)
     m = max(8, auto.n_lines)
     st = PathPlanning(scenario, n_lines=m, alpha=alpha, wall_clearance=wall_clearance)
     cap = n_eval if time_limit is None else 10**9
