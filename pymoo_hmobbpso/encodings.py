@@ -469,16 +469,19 @@ def _grown(scenario: Scenario, d: float, quad_segs: int = 4) -> Scenario:
                     scenario.name, scenario.description)
 
 
-def clearance_routes(scenario: Scenario, levels: int | None = None,
-                     first: float = 1e-5, ratio: float = 2.0) -> list[tuple[float, np.ndarray]]:
+def clearance_routes(scenario: Scenario, levels: int | None = None, first: float = 1e-5,
+                     ratio: float = 2.0, fine_ratio: float = 1.25,
+                     fine_from: float = 0.005) -> list[tuple[float, np.ndarray]]:
     """Shortest paths keeping a ladder of clearances: [(d, waypoints), ...], d increasing.
 
     Each is the visibility-graph shortest path around the obstacles grown by d (a polygonal
     offset with 4 segments per quarter circle), so it is collision-free with clearance about
     d and it is the shortest path of its homotopy class at that clearance, up to the
-    polygonal offset. d starts at ``first`` x |ST| and grows by ``ratio`` until S or T stops
-    being free or S and T are no longer connected (at most ``levels`` routes). The first is
-    the true shortest path's class moved off the corners it touches.
+    polygonal offset. d starts at ``first`` x |ST| and grows by ``ratio``, from ``fine_from``
+    x |ST| on by ``fine_ratio`` (large clearances cost length quickly, so they are sampled
+    more densely), with a last level at 0.98 of the largest possible clearance (that of S or
+    T); it stops when S and T are no longer connected (at most ``levels`` routes). The first
+    is the true shortest path's class moved off the corners it touches.
     """
     if scenario.n_obstacles == 0:
         return [(np.inf, np.stack([scenario.start, scenario.target]))]
@@ -486,12 +489,15 @@ def clearance_routes(scenario: Scenario, levels: int | None = None,
     union = shapely.union_all(scenario.effective_polygons)
     room = float(np.min(shapely.distance(pts, union)))
     out: list[tuple[float, np.ndarray]] = []
-    d = first * scenario.distance_st
-    while d < room and (levels is None or len(out) < levels):
+    L = scenario.distance_st
+    ladder = [first * L]
+    while ladder[-1] < room:
+        ladder.append(ladder[-1] * (ratio if ladder[-1] < fine_from * L else fine_ratio))
+    ladder = [d for d in ladder if d < 0.98 * room] + [0.98 * room]
+    for d in ladder[:levels]:
         try:
             W = shortest_path(_grown(scenario, d)).waypoints
         except (NoPathError, HMOBBPSOError):
             break
         out.append((d, W))
-        d *= ratio
     return out
