@@ -113,10 +113,81 @@ def _run_and_report(scenario: Scenario, algorithm: str, variant: str | None, F: 
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    """HMOBBPSO on paper-exp1: progress, the front table, paths.png and front.png."""
+    """HMOBBPSO on paper-exp1: progress, the front table, paths.png and front.png; then the
+    package at its best (plan()) beside it, with how far each front is from the limits."""
     scenario = _load_scenario(args.scenario)
-    return _run_and_report(scenario, "hmobbpso", None, 0.5, args.n_gen, 50, args.seed, 8, 1.0,
+    code = _run_and_report(scenario, "hmobbpso", None, 0.5, args.n_gen, 50, args.seed, 8, 1.0,
                            args.out, quiet=args.quiet)
+    if code == 0:
+        _demo_compare(scenario, args.n_gen, args.seed, Path(args.out))
+    return code
+
+
+def _demo_compare(scenario: Scenario, n_gen: int, seed: int, out: Path) -> None:
+    """The paper's HMOBBPSO front, plan()'s front and (when the problem offers one) the
+    reference front: a table against the limits and ``compare.png``."""
+    from matplotlib.figure import Figure
+
+    from pymoo_hmobbpso.app.output import draw_paths
+    from pymoo_hmobbpso.indicators import normalised_hv
+    from pymoo_hmobbpso.plan import plan
+    from pymoo_hmobbpso.planners import shortest_encoded_path, shortest_path
+    from pymoo_hmobbpso.postprocess import path_objectives
+
+    problem = _problem(scenario, 8, 1.0)
+    paper = optimise(problem, "hmobbpso", termination=("n_gen", n_gen), seed=seed)
+    best = plan(scenario, seed=seed)
+    true = shortest_path(scenario).length
+    encoded = shortest_encoded_path(problem).length
+    fronts = {"HMOBBPSO (paper)": (paper.F, list(problem.waypoints(paper.X))),
+              f"plan() ({best.algorithm} + refine_front)": (best.F, best.paths)}
+    from pymoo.core.problem import Problem
+
+    note = "reference front: not available (PathPlanning has no pareto_front() yet)"
+    if type(problem).pareto_front is not Problem.pareto_front:  # pymoo's own returns None
+        R = problem.pareto_front()
+        R = None if R is None else np.atleast_2d(np.asarray(R, dtype=float))
+        if R is not None and R.ndim == 2 and R.shape[1] == 3 and len(R):
+            fronts["reference (problem.pareto_front())"] = (R, None)
+            note = ""
+    has_ref = len(fronts) == 3
+    if has_ref:
+        union = np.vstack([f for f, _ in fronts.values()])
+        ideal, nadir = union.min(axis=0), union.max(axis=0)
+        hv_ref = normalised_hv(fronts["reference (problem.pareto_front())"][0], ideal, nadir)
+    print(f"\nhow far from the limits on {scenario.name or 'the scenario'} (true shortest path "
+          f"{true:.4f}, optimum of the 8-line encoding {encoded:.4f}):")
+    head = f"{'front':<44} {'paths':>5} {'best length':>11} {'vs true':>9} {'vs encoded':>10}"
+    print(head + (f" {'HV ratio':>8}" if has_ref else ""))
+    for name, (F, _) in fronts.items():
+        b = float(F[:, 0].min())
+        row = (f"{name:<44} {len(F):>5} {b:>11.4f} {100 * (b / true - 1):>8.4f}% "
+               f"{100 * (b / encoded - 1):>9.4f}%")
+        if has_ref:
+            row += f" {normalised_hv(F, ideal, nadir) / hv_ref:>8.3f}"
+        print(row)
+    if note:
+        print(note)
+
+    fig = Figure(figsize=(18, 5.4))
+    axes = fig.subplots(1, 3)
+    for ax, (name, (F, paths)) in zip(axes[:2], list(fronts.items())[:2], strict=True):
+        draw_paths(ax, scenario, paths, F, title=f"{name.split(' (')[0]}: {len(paths)} paths")
+    ax = axes[2]
+    styles = {0: ("o", "#7f7f7f"), 1: ("s", "#d95f02"), 2: ("x", "black")}
+    for k, (name, (F, paths)) in enumerate(fronts.items()):
+        d = -np.log(np.maximum(F[:, 2], 1e-300))
+        if paths is not None:
+            d = path_objectives(problem, paths)[2]
+        marker, color = styles[k]
+        ax.scatter(F[:, 0], d, marker=marker, color=color, s=18, label=name)
+    ax.axvline(true, color="#1b9e77", ls="--", lw=1, label=f"true shortest path {true:.2f}")
+    ax.axvline(encoded, color="#7570b3", ls=":", lw=1, label=f"encoded optimum {encoded:.2f}")
+    ax.set_xlabel("length")
+    ax.set_ylabel("clearance d")
+    ax.set_title("length against clearance")
+    ax.legend(fontsize=8, loc="lower right")
+    print(f"wrote {_save(fig, out / 'compare.png')}")
 
 
 def cmd_run(args: argparse.Namespace) -> int:
