@@ -55,6 +55,7 @@ nav:
       - Scenario files: scenario-format.md
       - Built-in maps: maps.md
       - Python API: api.md
+      - Planning at the limit: plan.md
       - Security and limits: security.md
   - Method:
       - Model: model.md

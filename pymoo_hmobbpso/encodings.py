@@ -470,34 +470,76 @@ def _grown(scenario: Scenario, d: float, quad_segs: int = 4) -> Scenario:
 
 
 def clearance_routes(scenario: Scenario, levels: int | None = None, first: float = 1e-5,
-                     ratio: float = 2.0, fine_ratio: float = 1.25,
-                     fine_from: float = 0.005) -> list[tuple[float, np.ndarray]]:
+                     ratio: float = 2.0, fine_ratio: float = 1.25, fine_from: float = 0.005,
+                     bisections: int = 4, jump: float = 0.01) -> list[tuple[float, np.ndarray]]:
     """Shortest paths keeping a ladder of clearances: [(d, waypoints), ...], d increasing.
 
     Each is the visibility-graph shortest path around the obstacles grown by d (a polygonal
-    offset with 4 segments per quarter circle), so it is collision-free with clearance about
-    d and it is the shortest path of its homotopy class at that clearance, up to the
-    polygonal offset. d starts at ``first`` x |ST| and grows by ``ratio``, from ``fine_from``
-    x |ST| on by ``fine_ratio`` (large clearances cost length quickly, so they are sampled
-    more densely), with a last level at 0.98 of the largest possible clearance (that of S or
-    T); it stops when S and T are no longer connected (at most ``levels`` routes). The first
-    is the true shortest path's class moved off the corners it touches.
+    offset with 4 segments per quarter circle, circumscribing the round one), so it is
+    collision-free with clearance about d and it is the shortest path of its homotopy class
+    at that clearance, up to the polygonal offset. The ladder: d starts at ``first`` x |ST|
+    and grows by ``ratio``, from ``fine_from`` x |ST| on by ``fine_ratio`` (large clearances
+    cost length quickly), up to a last level at 0.98 of the largest clearance S and T allow
+    (at most ``levels`` rungs). Then ``bisections`` bisection steps find the largest d at
+    which S and T stay connected, when the ladder stops before its end, and the d at which
+    the shortest route jumps (by more than ``jump``, relative) to a longer homotopy class,
+    where a narrow passage closes. The first route is the true shortest path's class moved
+    off the corners it touches.
     """
     if scenario.n_obstacles == 0:
         return [(np.inf, np.stack([scenario.start, scenario.target]))]
     pts = shapely.points(np.stack([scenario.start, scenario.target]))
     union = shapely.union_all(scenario.effective_polygons)
     room = float(np.min(shapely.distance(pts, union)))
-    out: list[tuple[float, np.ndarray]] = []
     L = scenario.distance_st
     ladder = [first * L]
     while ladder[-1] < room:
         ladder.append(ladder[-1] * (ratio if ladder[-1] < fine_from * L else fine_ratio))
     ladder = [d for d in ladder if d < 0.98 * room] + [0.98 * room]
-    for d in ladder[:levels]:
+
+    def route(d: float) -> np.ndarray | None:
         try:
-            W = shortest_path(_grown(scenario, d)).waypoints
+            return shortest_path(_grown(scenario, d)).waypoints
         except (NoPathError, HMOBBPSOError):
+            return None
+
+    def length(W: np.ndarray) -> float:
+        return float(np.hypot(*np.diff(W, axis=0).T).sum())
+
+    found: dict[float, np.ndarray] = {}
+    failed = None
+    for d in ladder[:levels]:
+        W = route(d)
+        if W is None:
+            failed = d
             break
-        out.append((d, W))
-    return out
+        found[d] = W
+    if not found:
+        return []
+    if failed is not None:  # the largest connected clearance
+        lo, hi = max(found), failed
+        for _ in range(bisections):
+            mid = 0.5 * (lo + hi)
+            W = route(mid)
+            if W is None:
+                hi = mid
+            else:
+                found[mid], lo = W, mid
+    ds = sorted(found)
+    for a, b in zip(ds[:-1], ds[1:], strict=True):  # where a passage closes
+        la, lb = length(found[a]), length(found[b])
+        moved = shapely.LineString(found[a]).hausdorff_distance(shapely.LineString(found[b]))
+        if lb <= la * (1 + jump) or moved <= 5 * (b - a):  # same class: moved by about b - a
+            continue
+        lo, hi = a, b
+        for _ in range(bisections):
+            mid = 0.5 * (lo + hi)
+            W = route(mid)
+            if W is None:
+                break
+            found[mid] = W
+            if length(W) - la < lb - length(W):
+                lo = mid
+            else:
+                hi = mid
+    return [(d, found[d]) for d in sorted(found)]
