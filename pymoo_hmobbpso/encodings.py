@@ -461,10 +461,18 @@ def _grown(scenario: Scenario, d: float, quad_segs: int = 4) -> Scenario:
     circumscribing the round one), robot radius 0. Raises ScenarioError if S or T is covered."""
     union = shapely.union_all(scenario.effective_polygons)
     grown = union.buffer(d / np.cos(np.pi / (4 * quad_segs)), quad_segs=quad_segs)
-    rings = [np.asarray(g.exterior.coords) for g in shapely.get_parts(grown)
-             if not g.is_empty and g.area > 0]
     box = shapely.box(*scenario.bounds)
-    rings = [r for r in rings if shapely.Polygon(r).intersection(box).area > 0]
+    polys = [g for g in shapely.get_parts(grown)
+             if not g.is_empty and g.area > 0 and g.intersection(box).area > 0]
+    rings = [np.asarray(g.exterior.coords) for g in polys]
+    if any(len(g.interiors) for g in polys):  # rooms inside walls: keep them as holes
+        given = [{"vertices": r, "holes": [np.asarray(h.coords) for h in g.interiors]}
+                 if len(g.interiors) else r for r, g in zip(rings, polys, strict=True)]
+        try:
+            return Scenario(scenario.start, scenario.target, given, scenario.bounds, 0.0,
+                            scenario.name, scenario.description)
+        except HMOBBPSOError:  # a Scenario without holes: a pocket cannot be reached anyway
+            pass
     return Scenario(scenario.start, scenario.target, rings, scenario.bounds, 0.0,
                     scenario.name, scenario.description)
 

@@ -91,3 +91,12 @@ def test_plan_command_bad_input_is_one_line_and_exit_2(argv, tmp_path, capsys):
     assert code == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "error" in err
+
+
+def test_plan_on_a_walled_off_map_says_so(tmp_path, capsys):
+    from pymoo_hmobbpso.errors import NoPathError
+
+    with pytest.raises(NoPathError):
+        pymoo_hmobbpso.plan(Scenario.builtin("walled-off"))
+    assert main(["plan", "walled-off", "-o", str(tmp_path)]) == 3
+    assert "not connected" in capsys.readouterr().err
