@@ -37,7 +37,7 @@ from pymoo_hmobbpso.encodings import (
     clearance_routes,
     route_frame,
 )
-from pymoo_hmobbpso.errors import HMOBBPSOError
+from pymoo_hmobbpso.errors import HMOBBPSOError, NoPathError
 from pymoo_hmobbpso.optimise import optimise
 from pymoo_hmobbpso.planners import PlannerSampling, PlannerSeedingWarning, shortest_path
 from pymoo_hmobbpso.postprocess import path_objectives, refine_front
@@ -152,7 +152,7 @@ def _non_dominated(F: np.ndarray) -> np.ndarray:
 def plan(scenario: Scenario, seed: int = 1, time_limit: float | None = None, *,
          algorithm: str | None = None, tol: float = 0.005, alpha: float = 1.0,
          wall_clearance: bool = False, n_eval: int = PLAN_EVALUATIONS, pop_size: int = 50,
-         ) -> Plan:
+         n_lines: int | str = "auto") -> Plan:
     """Plan a verified Pareto front of collision-free paths with the package's best setup.
 
     Parameters
@@ -170,6 +170,9 @@ def plan(scenario: Scenario, seed: int = 1, time_limit: float | None = None, *,
         A registry name; default :func:`default_algorithm` (the best swarm available).
     tol
         Tolerance of ``n_lines="auto"`` for the S-T frame (relative length gap).
+    n_lines
+        Lines of the S-T frame: ``"auto"`` (max(8, :func:`auto_lines` capped at
+        :data:`AUTO_CAP`)) or an int, which skips the search.
     alpha, wall_clearance
         The safety objective, as in :class:`~pymoo_hmobbpso.PathPlanning`.
 
@@ -196,9 +199,16 @@ def plan(scenario: Scenario, seed: int = 1, time_limit: float | None = None, *,
         return _TIME_SHARES[k] * time_limit
 
     # the paper's frame, m = max(8, auto), seeded by the exact encoded planners
-    auto = auto_lines(scenario, tol, max_lines=AUTO_CAP, alpha=alpha,
-                      wall_clearance=wall_clearance)
-    m = max(8, auto.n_lines)
+    auto = None
+    if n_lines == "auto":
+        try:
+            auto = auto_lines(scenario, tol, max_lines=AUTO_CAP, alpha=alpha,
+                              wall_clearance=wall_clearance)
+        except NoPathError:  # no S-T-frame path at all (e.g. the way out is behind S)
+            pass
+        m = 8 if auto is None else max(8, auto.n_lines)
+    else:
+        m = check_int(n_lines, "n_lines", 1)
     st = PathPlanning(scenario, n_lines=m, alpha=alpha, wall_clearance=wall_clearance)
     cap = n_eval if time_limit is None else 10**9
     with warnings.catch_warnings():
@@ -232,8 +242,9 @@ def plan(scenario: Scenario, seed: int = 1, time_limit: float | None = None, *,
     return Plan(
         F=front.F[order], paths=[front.paths[i] for i in order],
         clearance=front.clearance[order], scenario=scenario, shortest_length=float(true.length),
-        encoding={"st": {"n_lines": m, "auto_n_lines": auto.n_lines, "auto_gap": auto.gap,
-                         "tol": auto.tol, "reached": auto.reached},
+        encoding={"st": {"n_lines": m, "auto_n_lines": None if auto is None else auto.n_lines,
+                         "auto_gap": None if auto is None else auto.gap, "tol": tol,
+                         "reached": auto is not None and auto.reached},
                   "route": {"n_lines": frame.n_lines, "corners": int(frame.corner.sum()),
                             "route": "true shortest path"},
                   "clearance_routes": len(routes)},
