@@ -106,7 +106,7 @@ def test_plan_where_the_way_out_is_behind_the_start():
     """No S-T-frame path exists (the room's door faces away from T): the routes still plan."""
     c = [(20, 38), (45, 38), (45, 62), (20, 62), (20, 60), (43, 60), (43, 40), (20, 40)]
     sc = Scenario((35, 50), (90, 50), [c], name="room")
-    res = pymoo_hmobbpso.plan(sc, n_eval=300, n_lines=8)  # "auto" finds no m up to 32 here
+    res = pymoo_hmobbpso.plan(sc, n_eval=200, pop_size=20, n_lines=8)  # no "auto" m up to 32
     assert res.encoding["st"]["n_lines"] == 8
     assert res.best_length <= 1.005 * shortest_path(sc).length
     union = shapely.union_all(sc.effective_polygons)
