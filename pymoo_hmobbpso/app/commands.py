@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -52,8 +53,10 @@ def _prepare_out(out: str) -> Path:
     return writable_folder(out, "output folder", CLIError)
 
 
-def _load_scenario(spec: str, robot_radius: float | None = None) -> Scenario:
-    scenario = Scenario.load(spec)
+def _load_scenario(spec: str, robot_radius: float | None = None,
+                   start: Sequence[float] | None = None,
+                   target: Sequence[float] | None = None) -> Scenario:
+    scenario = Scenario.load(spec, start=start, target=target)
     if robot_radius is not None and robot_radius != scenario.robot_radius:
         scenario = scenario.with_radius(robot_radius)
     return scenario
@@ -192,15 +195,15 @@ def _demo_compare(scenario: Scenario, n_gen: int, seed: int, out: Path) -> None:
 
 def cmd_run(args: argparse.Namespace) -> int:
     """One optimisation with every setting on the command line."""
-    scenario = _load_scenario(args.scenario, args.robot_radius)
+    scenario = _load_scenario(args.scenario, args.robot_radius, args.start, args.target)
     return _run_and_report(scenario, args.algorithm, args.variant, args.F, args.n_gen,
                            args.pop_size, args.seed, args.n_lines, args.alpha, args.out,
                            quiet=args.quiet, reference=args.reference)
 
 
 def cmd_scenarios(args: argparse.Namespace) -> int:
-    """List the built-in maps."""
-    names = Scenario.builtin_names()
+    """List the built-in maps, the occupancy-grid ones (e.g. floor-plan) included."""
+    names = Scenario.builtin_names(grids=True)
     if not names:
         print("no built-in scenarios installed")
         return 0
@@ -226,7 +229,7 @@ def _fmt_point(p: np.ndarray) -> str:
 
 def cmd_show(args: argparse.Namespace) -> int:
     """Draw one map (to a file with -o, else in a window)."""
-    scenario = _load_scenario(args.scenario, args.robot_radius)
+    scenario = _load_scenario(args.scenario, args.robot_radius, args.start, args.target)
     problem = _problem(scenario, args.n_lines, 1.0) if args.lines or args.reference else None
 
     def draw(ax: Any) -> None:
