@@ -52,8 +52,15 @@ def slalom() -> Scenario:
 
 
 def floor_plan_name() -> str | None:
-    names = [n for n in Scenario.builtin_names() if "floor" in n]
-    return names[0] if names else None
+    """The built-in floor plan's name, if the package ships one (an occupancy grid, not
+    always listed among the JSON maps)."""
+    for name in ("floor-plan", *[n for n in Scenario.builtin_names() if "floor" in n]):
+        try:
+            Scenario.builtin(name)
+        except ValueError:
+            continue
+        return name
+    return None
 
 
 def load(name: str) -> Scenario:
@@ -176,7 +183,7 @@ def main(argv=None) -> None:
     ap.add_argument("--md", type=Path, default=RESULTS / "limit.md")
     a = ap.parse_args(argv)
     floor = floor_plan_name()
-    maps = a.maps or [*Scenario.builtin_names(), "slalom"]
+    maps = a.maps or [*Scenario.builtin_names(), "slalom", *([floor] if floor else [])]
     seeds = list(range(1, a.seeds + 1))
     peers = ompl_results(a.ompl)
     recs = []
