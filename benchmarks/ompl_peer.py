@@ -427,12 +427,26 @@ def summarize(records: list[dict], maps: Sequence[str], contenders: Sequence[str
     return rows
 
 
+_ENCODED: dict[str, float] = {}
+
+
+def encoded_optimum(name: str) -> float:
+    """Length of the shortest path the m = 8 encoding can express (for the table's header)."""
+    if name not in _ENCODED:
+        from pymoo_hmobbpso.planners import shortest_encoded_path
+
+        _ENCODED[name] = shortest_encoded_path(PathPlanning(Scenario.builtin(name))).length
+    return _ENCODED[name]
+
+
 def markdown(rows: list[dict], skipped: dict[str, str]) -> str:
     """The summary rows as a Markdown table (one block per map)."""
     out = []
     for m in dict.fromkeys(r["map"] for r in rows):
         mr = [r for r in rows if r["map"] == m]
-        out.append(f"\n**{m}** (true shortest path {mr[0]['reference']:.4f})\n")
+        ref, enc = mr[0]["reference"], encoded_optimum(m)
+        out.append(f"\n**{m}**: true shortest path {ref:.4f}; shortest path of the m = 8 "
+                   f"encoding {enc:.4f} (gap {100 * (enc / ref - 1):.3f} %)\n")
         out.append("| contender | CPU s budget | solved | median gap | worst gap | median clearance"
                    " (shortest) | median best clearance | median CPU s |")
         out.append("|---|---|---|---|---|---|---|---|")

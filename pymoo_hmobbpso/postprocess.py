@@ -46,7 +46,7 @@ _ROUND = 1e-12
 SMOOTH_MARGIN = 0.1
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class RefinedFront:
     """A verified, non-dominated set of refined paths.
 
@@ -80,7 +80,7 @@ class RefinedFront:
         return len(self.paths)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Fillet:
     """A path with rounded corners: waypoints and the largest curvature of its arcs."""
 
