@@ -34,7 +34,7 @@ More contenders plug in by name: a callable ``(scenario, seed, cpu_budget) -> li
 waypoint arrays`` registered with :func:`contender`, or ``--contenders package.module:function``.
 
     python benchmarks/ompl_peer.py --quick                     # 1 map, 2 seeds, 0.5 s
-    nice -n 5 python benchmarks/ompl_peer.py                   # everything (about an hour)
+    nice -n 5 python benchmarks/ompl_peer.py                   # everything: ~3,700 CPU s
     python benchmarks/ompl_peer.py --contenders hmobbpso+refine --resume   # add to stored runs
     python benchmarks/ompl_peer.py --resume --merge other.json  # one table from several files
 """
@@ -483,6 +483,8 @@ def main(argv: Sequence[str] | None = None) -> None:
                     help="keep the runs stored in --json and only add missing ones")
     ap.add_argument("--merge", type=Path, nargs="*", default=[],
                     help="also take the runs stored in these result files (not rerun)")
+    ap.add_argument("--table-only", action="store_true",
+                    help="run nothing: only write the table of the stored runs")
     a = ap.parse_args(argv)
     if a.quick:
         a.maps, a.seeds, a.budgets = ["paper-exp1"], 2, [0.5]
@@ -499,7 +501,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     # warm up (imports, compiled kernels) so that no measured run pays for loading them
     sc0 = Scenario.builtin(a.maps[0])
     path_collisions_and_clearance(np.stack([sc0.start, sc0.target])[None], sc0.parts)
-    for c in contenders:
+    for c in [] if a.table_only else contenders:
         if c.base is None:
             c.run(sc0, 1, [0.05]) if c.anytime else c.run(sc0, 1, 0.05)
         else:
@@ -534,8 +536,9 @@ def main(argv: Sequence[str] | None = None) -> None:
             skipped[m] = "S and T are not connected (shortest_path raises NoPathError)"
             print(f"{m}: skipped, no path exists", flush=True)
             continue
-        run_map(m, contenders, seeds, budgets, done, log=lambda s: print(s, flush=True))
-        save()
+        if not a.table_only:
+            run_map(m, contenders, seeds, budgets, done, log=lambda s: print(s, flush=True))
+            save()
     print(save())
 
 
