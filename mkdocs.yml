@@ -56,6 +56,7 @@ nav:
       - Built-in maps: maps.md
       - Real maps (grids, GeoJSON): real-maps.md
       - Python API: api.md
+      - Planning at the limit: plan.md
       - Security and limits: security.md
   - Method:
       - Model: model.md

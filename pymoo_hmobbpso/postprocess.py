@@ -48,7 +48,7 @@ _ROUND = 1e-12
 SMOOTH_MARGIN = 0.1
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class RefinedFront:
     """A verified, non-dominated set of refined paths.
 
@@ -82,7 +82,7 @@ class RefinedFront:
         return len(self.paths)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Fillet:
     """A path with rounded corners: waypoints and the largest curvature of its arcs."""
 

@@ -168,9 +168,10 @@ def build_parser() -> argparse.ArgumentParser:
     from pymoo_hmobbpso.app.study_commands import add_commands
 
     add_commands(sub)
-    from pymoo_hmobbpso.app import import_command
+    from pymoo_hmobbpso.app import import_command, plan_command
 
     import_command.add_command(sub)
+    plan_command.add_command(sub)
     return parser
 
 
