@@ -60,9 +60,9 @@ _FACTORIES: dict[str, Callable[..., Algorithm]] = {
     "nsga2": _nsga2,
 }
 
-#: All registry names: the paper's four swarms in the order of its tables, then this
-#: package's HMOBBPSO2, then NSGA-II.
-ALGORITHMS = ("hmobbpso", "molpso", "moltpso", "mocpso", "hmobbpso2", "nsga2")
+#: All registry names: the paper's four swarms in the order of its tables, NSGA-II, then
+#: this package's HMOBBPSO2 (last, so the paper's names keep their places).
+ALGORITHMS = ("hmobbpso", "molpso", "moltpso", "mocpso", "nsga2", "hmobbpso2")
 
 #: The paper's design (the study's default): its four swarms and the NSGA-II peer.
 PAPER_ALGORITHMS = tuple(a for a in ALGORITHMS if a != "hmobbpso2")
