@@ -68,4 +68,5 @@ nav:
       - Study runner: study.md
       - Results: results.md
       - Quality against the optimum: quality.md
+      - OMPL as a peer: ompl.md
       - Performance: performance.md

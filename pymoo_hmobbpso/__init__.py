@@ -31,7 +31,7 @@ _EXPORTS = {
     "PlannerSampling": "planners",
     "NoPathError": "errors",
     "tradeoff_encoded_paths": "planners",
-    "plan": "plan",
+    "plan": "planning",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]

@@ -256,7 +256,20 @@ def route_frame(scenario: Scenario, route: np.ndarray | None = None,
     """
     if not isinstance(scenario, Scenario):
         raise HMOBBPSOError(f"scenario must be a Scenario, got {type(scenario).__name__}")
-    R = shortest_path(scenario).waypoints if route is None else np.array(route, dtype=float)
+    R = _checked_route(shortest_path(scenario).waypoints if route is None else route)
+    D = np.diff(R, axis=0)
+    seg = np.hypot(D[:, 0], D[:, 1])
+    U = D / seg[:, None]
+    fill = _lines_per_segment(seg, len(R) - 2, n_lines, spacing)
+    O, N, arc, corner = _place_lines(R, D, seg, U, fill)
+    lo, hi = _line_extents(scenario, O, N)
+    return RouteFrame(route=R, origins=O, normals=N, lo=lo, hi=hi, arc=arc, corner=corner,
+                      heading=U[0].copy())
+
+
+def _checked_route(route: np.ndarray) -> np.ndarray:
+    """``route`` as a (k >= 2, 2) float array of finite points without repeated points."""
+    R = np.array(route, dtype=float)
     if R.ndim != 2 or R.shape[1] != 2 or len(R) < 2 or not np.all(np.isfinite(R)):
         raise HMOBBPSOError(f"route must be a (k >= 2, 2) array of finite points, got shape "
                             f"{R.shape}")
@@ -265,21 +278,29 @@ def route_frame(scenario: Scenario, route: np.ndarray | None = None,
     R = R[keep]
     if len(R) < 2:
         raise HMOBBPSOError("route must have two distinct points")
-    D = np.diff(R, axis=0)
-    seg = np.hypot(D[:, 0], D[:, 1])
-    U = D / seg[:, None]
-    total = float(seg.sum())
-    n_corner = len(R) - 2
+    return R
+
+
+def _lines_per_segment(seg: np.ndarray, n_corner: int, n_lines: int | None,
+                       spacing: float | None) -> np.ndarray:
+    """How many perpendicular lines each route segment gets (the corners' lines apart):
+    one every ``spacing``, or ``n_lines`` in all spread by arc length (largest remainders)."""
     if spacing is not None:
         spacing = check_float(spacing, "spacing", 0.0, low_open=True)
-        fill = np.maximum(np.ceil(seg / spacing).astype(int) - 1, 0)
-    else:
-        m = n_corner + 8 if n_lines is None else check_int(n_lines, "n_lines", max(1, n_corner))
-        extra = m - n_corner
-        share = extra * seg / total
-        fill = np.floor(share).astype(int)
-        rest = extra - int(fill.sum())
-        fill[np.argsort(-(share - fill))[:rest]] += 1
+        return np.maximum(np.ceil(seg / spacing).astype(int) - 1, 0)
+    m = n_corner + 8 if n_lines is None else check_int(n_lines, "n_lines", max(1, n_corner))
+    extra = m - n_corner
+    share = extra * seg / float(seg.sum())
+    fill = np.floor(share).astype(int)
+    rest = extra - int(fill.sum())
+    fill[np.argsort(-(share - fill))[:rest]] += 1
+    return fill
+
+
+def _place_lines(R: np.ndarray, D: np.ndarray, seg: np.ndarray, U: np.ndarray,
+                 fill: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Origins, unit normals, arc positions and corner flags of the lines, in route order:
+    an angle-bisector line at every inner corner, ``fill[k]`` perpendiculars on segment k."""
     origins, normals, arc, corner = [], [], [], []
     s0 = 0.0
     for k in range(len(seg)):
@@ -304,7 +325,12 @@ def route_frame(scenario: Scenario, route: np.ndarray | None = None,
         s0 += seg[k]
     if not origins:
         raise HMOBBPSOError("a route frame needs at least one line (n_lines >= 1)")
-    O, N = np.asarray(origins), np.asarray(normals)
+    return np.asarray(origins), np.asarray(normals), np.asarray(arc), np.asarray(corner)
+
+
+def _line_extents(scenario: Scenario, O: np.ndarray, N: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Each line's y' interval: the free width on both sides, then cut so no two cross."""
     union = shapely.union_all(scenario.effective_polygons) if scenario.n_obstacles else None
     if union is not None:
         shapely.prepare(union)
@@ -319,10 +345,7 @@ def route_frame(scenario: Scenario, route: np.ndarray | None = None,
     _uncross(O, N, lo, hi)
     # a degenerate extent on one side (a corner against its obstacle) keeps a sliver so
     # that every variable has lo < hi; waypoints there collide and are rejected
-    lo = np.minimum(lo, -tiny)
-    hi = np.maximum(hi, tiny)
-    return RouteFrame(route=R, origins=O, normals=N, lo=lo, hi=hi, arc=np.asarray(arc),
-                      corner=np.asarray(corner), heading=U[0].copy())
+    return np.minimum(lo, -tiny), np.maximum(hi, tiny)
 
 
 class RoutePlanning(PathPlanning):

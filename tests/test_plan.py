@@ -56,8 +56,8 @@ def test_plan_reaches_the_true_shortest_path(exp1):
 def test_plan_is_the_package_level_function_even_after_its_module_is_imported():
     import importlib
 
-    module = importlib.import_module("pymoo_hmobbpso.plan")  # may bind the attribute to it
-    assert callable(pymoo_hmobbpso.plan) and callable(module)
+    module = importlib.import_module("pymoo_hmobbpso.planning")
+    assert pymoo_hmobbpso.plan is module.plan
     assert module.plan.__name__ == "plan" and "plan" in pymoo_hmobbpso.__all__
 
 

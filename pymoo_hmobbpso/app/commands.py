@@ -133,8 +133,8 @@ def _demo_compare(scenario: Scenario, n_gen: int, seed: int, out: Path) -> None:
 
     from pymoo_hmobbpso.app.output import draw_paths
     from pymoo_hmobbpso.indicators import normalised_hv
-    from pymoo_hmobbpso.plan import plan
     from pymoo_hmobbpso.planners import shortest_encoded_path, shortest_path
+    from pymoo_hmobbpso.planning import plan
     from pymoo_hmobbpso.postprocess import path_objectives
 
     problem = _problem(scenario, 8, 1.0)

@@ -57,7 +57,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from pymoo_hmobbpso.app.commands import _prepare_out
     from pymoo_hmobbpso.app.output import _plural, _write_path_outputs, front_table
     from pymoo_hmobbpso.errors import NoPathError
-    from pymoo_hmobbpso.plan import plan
+    from pymoo_hmobbpso.planning import plan
 
     scenario = _scenario(args.scenario, args.start, args.target)
     outdir = _prepare_out(args.out)

@@ -19,12 +19,10 @@ The package's best configuration, in one function (``docs/plan.md``):
 
 from __future__ import annotations
 
-import sys
 import time
-import types
 import warnings
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from pymoo.core.sampling import Sampling
@@ -185,63 +183,23 @@ def plan(scenario: Scenario, seed: int = 1, time_limit: float | None = None, *,
     if time_limit is not None:
         time_limit = check_float(time_limit, "time_limit", 0.0, low_open=True)
     name = check_algorithm(default_algorithm() if algorithm is None else algorithm)
-    n_eval = check_int(n_eval, "n_eval", 1)
-    pop_size = check_int(pop_size, "pop_size", 2)
+    run = _Runs(name, check_int(pop_size, "pop_size", 2), check_int(n_eval, "n_eval", 1),
+                time_limit, seed)
     judge = PathPlanning(scenario, alpha=alpha, wall_clearance=wall_clearance)
 
     true = shortest_path(scenario)
     routes = clearance_routes(scenario)
     candidates = [W for _, W in routes]
-
-    def share(k: int) -> float | None:
-        if time_limit is None:
-            return None
-        return _TIME_SHARES[k] * time_limit
-
-    # the paper's frame, m = max(8, auto), seeded by the exact encoded planners
-    auto = None
-    if n_lines == "auto":
-        try:
-            auto = auto_lines(scenario, tol, max_lines=AUTO_CAP, alpha=alpha,
-                              wall_clearance=wall_clearance)
-        except NoPathError:  # no S-T-frame path at all (e.g. the way out is behind S)
-            pass
-        m = 8 if auto is None else max(8, auto.n_lines)
-    else:
-        m = check_int(n_lines, "n_lines", 1)
-    st = PathPlanning(scenario, n_lines=m, alpha=alpha, wall_clearance=wall_clearance)
-    cap = n_eval if time_limit is None else 10**9
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", PlannerSeedingWarning)
-        front_st = optimise(st, _algorithm(name, pop_size, PlannerSampling()),
-                            termination=_termination(cap, share(0)), seed=seed)
-    if len(front_st):
-        candidates += list(st.waypoints(front_st.X))
-
-    # a route frame along the true shortest path, seeded with the clearance routes
+    m, auto, front_st, found = _st_frame_search(scenario, n_lines, tol, alpha, wall_clearance,
+                                                run)
+    candidates += found
     frame = route_frame(scenario, true.waypoints)
-    rp = RoutePlanning(scenario, frame, alpha=alpha, wall_clearance=wall_clearance,
-                       heading=judge.u)
-    rows = np.unique(np.asarray([frame.project(W) for W in candidates[:len(routes)]]), axis=0)
-    front_rt = optimise(rp, _algorithm(name, pop_size, _SeededSampling(rows)),
-                        termination=_termination(cap, share(1)), seed=seed)
-    if len(front_rt):
-        candidates += list(rp.waypoints(front_rt.X))
-
-    # one judge for every candidate, then the never-worse refinement of the best of them
-    cleaned = []
-    for W in candidates:
-        keep = np.ones(len(W), dtype=bool)
-        keep[1:] = np.any(W[1:] != W[:-1], axis=1)
-        cleaned.append(W[keep])
-    F, cv, _ = path_objectives(judge, cleaned)
-    ok = np.flatnonzero(cv == 0)
-    nd = ok[_non_dominated(F[ok])]
-    front = refine_front(judge, paths=[cleaned[i] for i in nd])
-    order = np.lexsort(front.F.T[::-1])
+    front_rt, found = _route_frame_search(scenario, frame, judge, [W for _, W in routes], run)
+    candidates += found
+    front = _refined_front(judge, candidates)
     return Plan(
-        F=front.F[order], paths=[front.paths[i] for i in order],
-        clearance=front.clearance[order], scenario=scenario, shortest_length=float(true.length),
+        F=front.F, paths=front.paths, clearance=front.clearance, scenario=scenario,
+        shortest_length=float(true.length),
         encoding={"st": {"n_lines": m, "auto_n_lines": None if auto is None else auto.n_lines,
                          "auto_gap": None if auto is None else auto.gap, "tol": tol,
                          "reached": auto is not None and auto.reached},
@@ -253,13 +211,74 @@ def plan(scenario: Scenario, seed: int = 1, time_limit: float | None = None, *,
         seed=seed, alpha=float(alpha), wall_clearance=bool(wall_clearance))
 
 
-class _CallableModule(types.ModuleType):
-    """``pymoo_hmobbpso.plan`` is both this module and the function :func:`plan`: once the
-    module is imported, Python binds the package attribute ``plan`` to the module, so the
-    module calls the function."""
+@dataclass(frozen=True)
+class _Runs:
+    """How :func:`plan`'s two swarm runs are made: algorithm, size, budget, seed."""
 
-    def __call__(self, *args: Any, **kwargs: Any) -> Plan:
-        return plan(*args, **kwargs)
+    name: str
+    pop_size: int
+    n_eval: int
+    time_limit: float | None
+    seed: int
+
+    def run(self, problem: Any, sampling: Any, k: int) -> Any:
+        """Swarm run ``k`` (0: S-T frame, 1: route frame) on ``problem``; its Front."""
+        cap = self.n_eval if self.time_limit is None else 10**9
+        share = None if self.time_limit is None else _TIME_SHARES[k] * self.time_limit
+        return optimise(problem, _algorithm(self.name, self.pop_size, sampling),
+                        termination=_termination(cap, share), seed=self.seed)
 
 
-sys.modules[__name__].__class__ = _CallableModule
+def _st_frame_search(scenario: Scenario, n_lines: int | str, tol: float, alpha: float,
+                     wall_clearance: bool, runs: _Runs) -> tuple[int, Any, Any, list]:
+    """The paper's frame with m = max(8, auto) lines, seeded by the exact encoded planners:
+    (m, the auto-lines result or None, the run's Front, its paths as waypoints)."""
+    auto = None
+    if n_lines == "auto":
+        try:
+            auto = auto_lines(scenario, tol, max_lines=AUTO_CAP, alpha=alpha,
+                              wall_clearance=wall_clearance)
+        except NoPathError:  # no S-T-frame path at all (e.g. the way out is behind S)
+            pass
+        m = 8 if auto is None else max(8, auto.n_lines)
+    else:
+        m = check_int(n_lines, "n_lines", 1)
+    st = PathPlanning(scenario, n_lines=m, alpha=alpha, wall_clearance=wall_clearance)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PlannerSeedingWarning)
+        front = runs.run(st, PlannerSampling(), 0)
+    return m, auto, front, list(st.waypoints(front.X)) if len(front) else []
+
+
+def _route_frame_search(scenario: Scenario, frame: Any, judge: PathPlanning,
+                        seeds: list[np.ndarray], runs: _Runs) -> tuple[Any, list]:
+    """A route frame along the true shortest path, seeded with the clearance routes: the
+    run's Front and its paths as waypoints."""
+    rp = RoutePlanning(scenario, frame, alpha=judge.alpha, wall_clearance=judge.wall_clearance,
+                       heading=judge.u)
+    rows = np.unique(np.asarray([frame.project(W) for W in seeds]), axis=0)
+    front = runs.run(rp, _SeededSampling(rows), 1)
+    return front, list(rp.waypoints(front.X)) if len(front) else []
+
+
+def _refined_front(judge: PathPlanning, candidates: list[np.ndarray]) -> _SortedFront:
+    """One judge for every candidate path, then the never-worse refinement of the
+    non-dominated ones, sorted by length (then smoothness, then safety)."""
+    cleaned = []
+    for W in candidates:
+        keep = np.ones(len(W), dtype=bool)
+        keep[1:] = np.any(W[1:] != W[:-1], axis=1)
+        cleaned.append(W[keep])
+    F, cv, _ = path_objectives(judge, cleaned)
+    ok = np.flatnonzero(cv == 0)
+    nd = ok[_non_dominated(F[ok])]
+    front = refine_front(judge, paths=[cleaned[i] for i in nd])
+    order = np.lexsort(front.F.T[::-1])
+    return _SortedFront(front.F[order], [front.paths[i] for i in order],
+                        front.clearance[order])
+
+
+class _SortedFront(NamedTuple):
+    F: np.ndarray
+    paths: list[np.ndarray]
+    clearance: np.ndarray
