@@ -154,6 +154,26 @@ class PathPlanning(Problem):
         out["F"] = F
         out["G"] = cv[:, None].astype(float)
 
+    # ------------------------------------------------------------------ Pareto front
+    def _calc_pareto_front(self, *args, **kwargs):
+        """pymoo's hook: the exact three-objective front of the encoding (cached on disk).
+
+        ``problem.pareto_front()`` (and so pymoo's ``IGD``, ``IGDPlus``, ``GD``, ``HV``)
+        returns :func:`pymoo_hmobbpso.planners.pareto_front_of` ``(self).F``; keyword
+        arguments (``resolution=``, ``objectives=``, ...) are passed on. pymoo caches the
+        first answer per problem: pass ``use_cache=False`` to get another resolution.
+        Raises :class:`~pymoo_hmobbpso.errors.NoPathError` on a map without a path.
+        """
+        from pymoo_hmobbpso.planners.front import pareto_front_of
+
+        return pareto_front_of(self, *args, **kwargs).F
+
+    def _calc_pareto_set(self, *args, **kwargs):
+        """The decision vectors of :meth:`_calc_pareto_front`, row for row."""
+        from pymoo_hmobbpso.planners.front import pareto_front_of
+
+        return pareto_front_of(self, *args, **kwargs).X
+
     def __repr__(self) -> str:
         return (f"PathPlanning({self.scenario.name or 'scenario'!s}, n_lines={self.n_lines}, "
                 f"alpha={self.alpha}, wall_clearance={self.wall_clearance})")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 from scipy.optimize import minimize
 
@@ -12,13 +14,13 @@ from pymoo_hmobbpso.problem import PathPlanning
 
 def _encoded_length(y: np.ndarray, dx: np.ndarray) -> float:
     """Length of the encoded path with inner y' values ``y`` and x' steps ``dx``."""
-    dy = np.diff(np.r_[0.0, y, 0.0])
+    dy = np.diff(np.concatenate(([0.0], y, [0.0])))
     return float(np.sqrt(dx * dx + dy * dy).sum())
 
 
 def _encoded_length_grad(y: np.ndarray, dx: np.ndarray) -> np.ndarray:
     """Gradient of :func:`_encoded_length` with respect to ``y``."""
-    dy = np.diff(np.r_[0.0, y, 0.0])
+    dy = np.diff(np.concatenate(([0.0], y, [0.0])))
     r = dy / np.sqrt(dx * dx + dy * dy)
     return r[:-1] - r[1:]
 
@@ -143,6 +145,18 @@ class _ClearanceModel:
             self.wall_rows = (const.ravel(), np.tile(coef, self.m),
                               np.repeat(np.arange(self.m), 4))
 
+    def near(self, y_ref: np.ndarray, reach: float) -> _ClearanceModel:
+        """A copy that keeps only the pieces whose value at ``y_ref`` is at most ``reach``."""
+        out = copy.copy(self)
+        walls, out.wall_rows = out.wall_rows, None
+        near = out.pieces(y_ref)[0] <= reach
+        nv = len(out.sv)
+        kv, ke = near[:nv], near[nv:]
+        out.sv, out.vv = out.sv[kv], out.vv[kv]
+        out.se, out.ee, out.e0, out.e1 = out.se[ke], out.ee[ke], out.e0[ke], out.e1[ke]
+        out.wall_rows = walls
+        return out
+
     def _ends(self, y_full: np.ndarray, s: np.ndarray):
         P0 = np.stack([self.x[s], y_full[s]], axis=-1)
         P1 = np.stack([self.x[s + 1], y_full[s + 1]], axis=-1)
@@ -151,7 +165,7 @@ class _ClearanceModel:
     def pieces(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Values of all pieces at the m y' and their Jacobian (pieces x m)."""
         m = self.m
-        y_full = np.r_[0.0, y, 0.0]
+        y_full = np.concatenate(([0.0], y, [0.0]))
         P0, P1 = self._ends(y_full, self.sv)
         dv, u, r = _point_segment(self.vv, P0, P1)
         dv_safe = np.maximum(dv, 1e-300)
@@ -161,12 +175,12 @@ class _ClearanceModel:
         E = np.where(self.ee[:, None] == 0, Q0, Q1)
         de, _, re = _point_segment(E, self.e0, self.e1)
         ge = re[:, 1] / np.maximum(de, 1e-300)
-        g = np.r_[dv, de]
-        s = np.r_[self.sv, self.se]
+        g = np.concatenate((dv, de))
+        s = np.concatenate((self.sv, self.se))
         J = np.zeros((len(g), m))
         rows = np.arange(len(g))
-        for col, gr in ((s - 1, np.r_[gv0, np.where(self.ee == 0, ge, 0.0)]),
-                        (s, np.r_[gv1, np.where(self.ee == 1, ge, 0.0)])):
+        for col, gr in ((s - 1, np.concatenate((gv0, np.where(self.ee == 0, ge, 0.0)))),
+                        (s, np.concatenate((gv1, np.where(self.ee == 1, ge, 0.0))))):
             ok = (col >= 0) & (col < m)  # level s is variable s - 1; S and T are fixed
             J[rows[ok], col[ok]] += gr[ok]
         if self.wall_rows is not None:

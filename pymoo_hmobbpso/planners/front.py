@@ -1,0 +1,612 @@
+"""The exact Pareto front of the encoding: a lattice DP, then a continuous refinement.
+
+:func:`pareto_front_of` returns the non-dominated set of (length, smoothness, safety), or of
+two of them, over all collision-free encoded paths of a :class:`PathPlanning` problem, with
+the decision vectors. ``PathPlanning.pareto_front()`` (pymoo's hook, so pymoo's ``IGD``,
+``IGDPlus``, ``GD`` and ``HV`` work) and ``PathPlanning.pareto_set()`` return the
+three-objective front of the default resolution. How it works is in ``docs/planners.md``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+import time
+import warnings
+import weakref
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+from scipy.optimize import minimize
+
+from pymoo_hmobbpso.geometry import path_collisions_and_clearance
+from pymoo_hmobbpso.planners.base import _check_problem, _check_resolution, _no_encoded_path
+from pymoo_hmobbpso.planners.corridors import _corridors
+from pymoo_hmobbpso.planners.lattice import _Lattice
+from pymoo_hmobbpso.planners.refine import (
+    _ClearanceModel,
+    _encoded_length,
+    _encoded_length_grad,
+)
+from pymoo_hmobbpso.problem import OBJECTIVES, PathPlanning
+
+__all__ = ["FRONT_RESOLUTION", "ParetoFront", "front_cache_dir", "pareto_front_of"]
+
+#: Default number K of lattice values per line of :func:`pareto_front_of`.
+FRONT_RESOLUTION = 100
+
+#: Version of the front algorithm; part of the cache key (bump it when the result changes).
+FRONT_ALGORITHM = 1
+
+#: Where the fronts of the built-in maps are shipped (inside the package, so in the wheel).
+SHIPPED_DIR = Path(__file__).with_name("fronts")
+
+_OBJ_INDEX = {name: k for k, name in enumerate(OBJECTIVES)}
+_MEMO: dict[str, ParetoFront] = {}
+
+
+@dataclass(frozen=True)
+class ParetoFront:
+    """A Pareto front of the encoding and its decision vectors.
+
+    Attributes
+    ----------
+    F : (n, k) array
+        The objectives named in ``objectives``, exactly as ``problem.evaluate`` returns them,
+        sorted by length.
+    X : (n, m) array
+        The decision vectors (the pareto set): row i evaluates to ``F[i]``.
+    objectives : tuple of str
+        The columns of ``F``, a subset of ``("length", "smoothness", "safety")``.
+    F_all : (n, 3) array
+        All three objectives of each point.
+    resolution : int
+        K, the lattice values per line.
+    lattice_points : int
+        Non-dominated lattice paths before refinement.
+    seconds : float
+        Time to compute the front (the time of the original computation for a cached one).
+    source : str
+        ``"computed"``, ``"cache"`` (the user cache) or ``"shipped"`` (inside the package).
+    """
+
+    F: np.ndarray
+    X: np.ndarray
+    objectives: tuple[str, ...]
+    F_all: np.ndarray = field(repr=False)
+    resolution: int
+    lattice_points: int
+    seconds: float
+    source: str = "computed"
+
+    def __len__(self) -> int:
+        return len(self.F)
+
+
+# --------------------------------------------------------------------------- lattice DP
+@njit(cache=True, nogil=True)
+def _constrained_shortest(phi, phi_t, seglen, feas, clear, sizes, turn_max, clear_min,
+                          D, pred, deque):  # pragma: no cover - compiled
+    """Shortest lattice path with every turn (theta_0 included) < turn_max, clearance > clear_min.
+
+    The state after stage s is the segment (node i of level s, node k of level s + 1), its
+    cost ``D[s, k, i]``; the turn at node i is |phi(i, k) - phi(h, i)| for the previous node
+    h. phi(h, i) decreases in h and phi(i, k) increases in k, so the admissible h of one
+    (i, k) form a window that slides monotonically with k: a monotone deque gives the
+    minimum in O(K^2) per stage. ``phi_t[s, k, i]`` is ``phi[s, i, k]`` (contiguous reads).
+    Returns (length, last inner node) or (inf, -1).
+    """
+    n_stages = phi.shape[0]
+    inf = np.inf
+    for k in range(sizes[1]):
+        ok = feas[0, 0, k] and clear[0, 0, k] > clear_min and abs(phi[0, 0, k]) < turn_max
+        D[0, k, 0] = seglen[0, 0, k] if ok else inf
+    for s in range(1, n_stages):
+        n_prev, n_cur, n_next = sizes[s - 1], sizes[s], sizes[s + 1]
+        for i in range(n_cur):
+            head = 0
+            tail = 0
+            add = 0
+            Din = D[s - 1, i]
+            ph = phi_t[s - 1, i]
+            for k in range(n_next - 1, -1, -1):
+                D[s, k, i] = inf
+                if not feas[s, i, k] or clear[s, i, k] <= clear_min:
+                    continue
+                pk = phi[s, i, k]
+                # the same rounded |pk - phi_h| < turn_max as the path's smoothness below
+                # (monotone in phi_h on either side of pk, so the window stays contiguous)
+                while add < n_prev and (ph[add] >= pk or pk - ph[add] < turn_max):
+                    v = Din[add]
+                    if v < inf:
+                        while tail > head and Din[deque[tail - 1]] >= v:
+                            tail -= 1
+                        deque[tail] = add
+                        tail += 1
+                    add += 1
+                while tail > head and ph[deque[head]] > pk \
+                        and ph[deque[head]] - pk >= turn_max:
+                    head += 1
+                if tail > head:
+                    h = deque[head]
+                    D[s, k, i] = Din[h] + seglen[s, i, k]
+                    pred[s, i, k] = h
+    last = n_stages - 1
+    best = inf
+    arg = -1
+    for i in range(sizes[last]):
+        if D[last, 0, i] < best:
+            best = D[last, 0, i]
+            arg = i
+    return best, arg
+
+
+@njit(cache=True, nogil=True)
+def _sweep(phi, seglen, feas, clear, sizes, use_turn, use_clear):  # pragma: no cover
+    """All non-dominated lattice paths by the epsilon-constraint method, exactly.
+
+    Outer loop: clearance levels (segments must have clearance > the level; the first level
+    admits every collision-free segment). Inner loop: the shortest path, then the shortest
+    with every turn strictly below the last one's largest turn, until none exists. The next
+    clearance level is the smallest clearance found at this level. Every non-dominated
+    lattice path is weakly dominated by (so equals in F) one found path; the caller filters.
+    Returns (node indices (n, levels), length, smoothness, clearance) of the found paths.
+    """
+    n_stages, K = phi.shape[0], phi.shape[1]
+    D = np.empty((n_stages, K, K))
+    phi_t = np.ascontiguousarray(phi.transpose(0, 2, 1))
+    pred = np.zeros((n_stages, K, K), dtype=np.int64)
+    deque = np.empty(K, dtype=np.int64)
+    paths = []
+    Ls = []
+    Ss = []
+    Cs = []
+    clear_min = -1.0
+    while True:
+        turn_max = np.inf
+        level_c = np.inf
+        found = 0
+        while True:
+            L, last = _constrained_shortest(phi, phi_t, seglen, feas, clear, sizes,
+                                            turn_max, clear_min, D, pred, deque)
+            if last < 0:
+                break
+            idx = np.zeros(n_stages + 1, dtype=np.int64)
+            idx[n_stages - 1] = last
+            for s in range(n_stages - 1, 0, -1):
+                idx[s - 1] = pred[s, idx[s], idx[s + 1]]
+            S = abs(phi[0, 0, idx[1]])
+            C = clear[0, 0, idx[1]]
+            for s in range(1, n_stages):
+                S = max(S, abs(phi[s, idx[s], idx[s + 1]] - phi[s - 1, idx[s - 1], idx[s]]))
+                C = min(C, clear[s, idx[s], idx[s + 1]])
+            paths.append(idx)
+            Ls.append(L)
+            Ss.append(S)
+            Cs.append(C)
+            found += 1
+            level_c = min(level_c, C)
+            if not use_turn or S <= 0.0:
+                break
+            turn_max = S
+        if found == 0 or not use_clear:
+            break
+        clear_min = level_c
+    n = len(paths)
+    out = np.zeros((n, n_stages + 1), dtype=np.int64)
+    for r in range(n):
+        out[r] = paths[r]
+    return out, np.array(Ls), np.array(Ss), np.array(Cs)
+
+
+@dataclass(frozen=True)
+class _StageTables:
+    """Per stage s (level s to s + 1) padded (K, K) tables of the lattice's segments.
+
+    ``heading`` is the segment's angle to the x' axis in degrees (the turn at a node is the
+    difference of two headings), ``feasible`` the kernel's collision verdict, ``clearance``
+    the segment's clearance (walls at its two waypoints when the problem counts them).
+    """
+
+    lattice: _Lattice
+    heading: np.ndarray
+    length: np.ndarray
+    feasible: np.ndarray
+    clearance: np.ndarray
+    sizes: np.ndarray
+
+
+def _stage_tables(L: _Lattice) -> _StageTables:
+    n = L.n_stages
+    sizes = np.array([len(y) for y in L.Y], dtype=np.int64)
+    K = int(sizes.max())
+    heading = np.zeros((n, K, K))
+    length = np.zeros((n, K, K))
+    feasible = np.zeros((n, K, K), dtype=np.bool_)
+    clearance = np.zeros((n, K, K))
+    ok = L.feasibility()
+    for s in range(n):
+        a, b = sizes[s], sizes[s + 1]
+        dx = L.x[s + 1] - L.x[s]
+        dy = L.Y[s + 1][None, :] - L.Y[s][:, None]
+        heading[s, :a, :b] = np.degrees(np.arctan2(dy, dx))
+        length[s, :a, :b] = np.sqrt(dx * dx + dy * dy)
+        r, c = np.nonzero(ok[s])
+        if len(r):
+            W = np.stack([L.points(s)[r], L.points(s + 1)[c]], axis=1)
+            cv, d = path_collisions_and_clearance(W, L.parts, walls=L.walls)
+            feasible[s, r, c] = cv == 0
+            clearance[s, r, c] = np.where(cv == 0, d, 0.0)
+    return _StageTables(L, heading, length, feasible, clearance, sizes)
+
+
+def _lattice_candidates(problem: PathPlanning, L: _Lattice, objectives: tuple[str, ...]):
+    """Decision vectors of every path the lattice sweep finds (a superset of its front)."""
+    T = _stage_tables(L)
+    idx, *_ = _sweep(T.heading, T.length, T.feasible, T.clearance, T.sizes,
+                     "smoothness" in objectives, "safety" in objectives)
+    if not len(idx):
+        return np.zeros((0, problem.n_lines))
+    idx = np.unique(idx, axis=0)
+    Y = np.stack([L.Y[s][idx[:, s]] for s in range(1, L.n_stages)], axis=1)
+    return Y
+
+
+# --------------------------------------------------------------------------- refinement
+def _headings(y: np.ndarray, dx: np.ndarray):
+    """Segment headings (radians) of the path with inner y' values ``y`` and d/dy of them."""
+    dy = np.diff(np.concatenate(([0.0], y, [0.0])))
+    phi = np.arctan2(dy, dx)
+    g = dx / (dx * dx + dy * dy)  # d phi_s / d y_{s+1} = g, d phi_s / d y_s = -g
+    return phi, g
+
+
+def _turn_constraints(y: np.ndarray, dx: np.ndarray, limit: float):
+    """Values (>= 0 when met) and Jacobian of |theta_0| <= limit and |turn_j| <= limit."""
+    m = len(y)
+    phi, g = _headings(y, dx)
+    J_phi = np.zeros((m + 1, m))  # d phi_s / d y (inner variables 0..m-1 = levels 1..m)
+    for s in range(m + 1):
+        if s >= 1:
+            J_phi[s, s - 1] -= g[s]
+        if s < m:
+            J_phi[s, s] += g[s]
+    # theta_0 (the first heading, the robot starts facing T) and the turns at p_1..p_m;
+    # no turn is counted at T
+    t = np.concatenate((phi[:1], phi[1:m + 1] - phi[:m]))
+    Jt = np.vstack([J_phi[0], J_phi[1:m + 1] - J_phi[:m]])
+    vals = np.concatenate((limit - t, limit + t))
+    jac = np.vstack([-Jt, Jt])
+    return vals, jac
+
+
+def _last_call(fn):
+    """``fn`` remembering its last argument and result (SLSQP asks for fun, then jac)."""
+    memo: dict = {}
+
+    def call(z):
+        key = z.tobytes()
+        if key not in memo:
+            memo.clear()
+            memo[key] = fn(z)
+        return memo[key]
+    return call
+
+
+_MODELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _full_model(problem: PathPlanning) -> _ClearanceModel:
+    """Every clearance piece of the problem, built once per problem."""
+    if problem not in _MODELS:
+        _MODELS[problem] = _ClearanceModel(problem, reach=np.inf)
+    return _MODELS[problem]
+
+
+def _refine_point(problem: PathPlanning, y: np.ndarray, F3: np.ndarray, d: float,
+                  objectives: tuple[str, ...]) -> np.ndarray | None:
+    """The shortest path of y's homotopy class that keeps its largest turn and clearance.
+
+    SLSQP on the m y' values: minimise length subject to the class's linear side
+    constraints, every turn (theta_0 included) <= its current largest (when smoothness is an
+    objective) and the clearance pieces >= its current clearance (when safety is one), with
+    small margins. Returns the new y' values when the evaluator confirms a feasible path
+    that weakly dominates the old one in the objectives and is shorter, else None.
+    """
+    cor = _corridors(problem)
+    y_full = np.r_[0.0, y, 0.0]
+    sides = cor.sides(y_full)
+    if (sides == 0).any():
+        return None
+    scale = max(1.0, problem.st_length)
+    dx = np.diff(problem.all_x)
+    A, b = cor.linear_constraints(sides, 1e-9 * scale)
+    cons = []
+    if len(b):
+        cons.append({"type": "ineq", "fun": lambda z: A @ z - b, "jac": lambda z: A})
+    if "smoothness" in objectives:
+        limit = np.radians(F3[1]) * (1.0 - 1e-9) - 1e-12
+        turns = _last_call(lambda z: _turn_constraints(z, dx, limit))
+        cons.append({"type": "ineq", "fun": lambda z: turns(z)[0],
+                     "jac": lambda z: turns(z)[1]})
+    if "safety" in objectives and d > 0:
+        model = _full_model(problem).near(y, 1.1 * d + 1e-3 * scale)
+        floor = d + 1e-10 * scale
+        pieces = _last_call(model.pieces)
+
+        cons.append({"type": "ineq", "fun": lambda z: pieces(z)[0] - floor,
+                     "jac": lambda z: pieces(z)[1]})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = minimize(lambda z: _encoded_length(z, dx), y,
+                       jac=lambda z: _encoded_length_grad(z, dx),
+                       bounds=list(zip(problem.xl, problem.xu, strict=True)),
+                       constraints=cons, method="SLSQP",
+                       options={"maxiter": 60, "ftol": 1e-11})
+    z = np.clip(res.x, problem.xl, problem.xu)
+    if not np.all(np.isfinite(z)):
+        return None
+    return z
+
+
+# --------------------------------------------------------------------------- the front
+def _check_objectives(objectives) -> tuple[str, ...]:
+    if isinstance(objectives, str):
+        objectives = (objectives,)
+    obj = tuple(objectives)
+    if "length" not in obj or len(obj) < 2 or len(set(obj)) != len(obj) \
+            or any(o not in _OBJ_INDEX for o in obj):
+        raise ValueError("objectives must be ('length', 'smoothness', 'safety') or "
+                         "('length', 'safety') or ('length', 'smoothness'), in any order, "
+                         f"got {objectives!r}")
+    return tuple(sorted(obj, key=_OBJ_INDEX.__getitem__))
+
+
+def _non_dominated(F: np.ndarray) -> np.ndarray:
+    """Indices of the non-dominated rows of F (minimisation), one per distinct F value."""
+    F, first = np.unique(F, axis=0, return_index=True)  # sorted lexicographically
+    keep = np.ones(len(F), dtype=bool)
+    for i in range(len(F)):
+        if keep[i]:
+            dom = np.all(F[i] <= F, axis=1) & np.any(F[i] < F, axis=1)
+            keep &= ~dom
+    return first[keep]
+
+
+def _evaluate(problem: PathPlanning, X: np.ndarray):
+    out = problem.evaluate(X, return_as_dictionary=True)
+    return out["F"], out["G"][:, 0] <= 0
+
+
+def _refined(problem: PathPlanning, X: np.ndarray, F: np.ndarray,
+             objectives: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """The lattice front and its refinements, every one verified (a superset of the result).
+
+    Each lattice point is shortened keeping its bottleneck values in ``objectives`` (kept
+    only when the evaluator confirms it is feasible, weakly better in those objectives and
+    shorter). With three objectives, the points on the lattice's (length, safety) front are
+    also shortened keeping only their clearance, those on its (length, smoothness) front
+    keeping only their largest turn, and the refined shortest and safest encoded paths are
+    added: all of them are candidates of the three-objective front too.
+    """
+    from pymoo_hmobbpso.planners.encoded import safest_encoded_path, shortest_encoded_path
+
+    cols = [_OBJ_INDEX[o] for o in objectives]
+    _, d = problem.collisions_and_clearance(X)
+    jobs = [(k, objectives) for k in range(len(X))]
+    if len(objectives) == 3:
+        for pair in (("length", "safety"), ("length", "smoothness")):
+            pc = [_OBJ_INDEX[o] for o in pair]
+            jobs += [(int(k), pair) for k in _non_dominated(F[:, pc])]
+    Xr, origin, own = [], [], []
+    for k, keep in jobs:
+        z = _refine_point(problem, X[k], F[k], float(d[k]), keep)
+        if z is not None:
+            Xr.append(z)
+            origin.append(k)
+            own.append(keep == objectives)
+    if len(objectives) == 3 or "safety" in objectives:
+        Xr.append(safest_encoded_path(problem).x)
+        origin.append(-1)
+        own.append(False)
+    Xr.append(shortest_encoded_path(problem).x)
+    origin.append(-1)
+    own.append(False)
+    Xr = np.asarray(Xr)
+    origin = np.asarray(origin)
+    Fr, ok = _evaluate(problem, Xr)
+    # a point refined under its own bottleneck values must improve on its lattice point
+    own = np.asarray(own)
+    better = np.ones(len(Xr), dtype=bool)
+    better[own] = np.all(Fr[own][:, cols] <= F[origin[own]][:, cols], axis=1) \
+        & (Fr[own, 0] < F[origin[own], 0])
+    take = ok & better
+    return np.vstack([X, Xr[take]]), np.vstack([F, Fr[take]])
+
+
+def _compute(problem: PathPlanning, objectives: tuple[str, ...], K: int,
+             refine: bool) -> ParetoFront:
+    t0 = time.perf_counter()
+    cols = [_OBJ_INDEX[o] for o in objectives]
+    L = _Lattice.uniform(problem, K)
+    X = _lattice_candidates(problem, L, objectives)
+    if len(X):
+        F, ok = _evaluate(problem, X)
+        X, F = X[ok], F[ok]
+    if not len(X):
+        raise _no_encoded_path(problem, K)
+    keep = _non_dominated(F[:, cols])
+    X, F = X[keep], F[keep]
+    n_lattice = len(X)
+    if refine:
+        X, F = _refined(problem, X, F, objectives)
+        keep = _non_dominated(F[:, cols])
+        X, F = X[keep], F[keep]
+    order = np.lexsort(F[:, cols][:, ::-1].T)
+    X, F = X[order], F[order]
+    return ParetoFront(F=F[:, cols].copy(), X=X.copy(), objectives=objectives, F_all=F.copy(),
+                       resolution=K, lattice_points=n_lattice,
+                       seconds=time.perf_counter() - t0)
+
+
+# --------------------------------------------------------------------------- caching
+def front_cache_dir() -> Path | None:
+    """The user cache folder of the fronts, or None when none is writable.
+
+    ``$XDG_CACHE_HOME/pymoo-hmobbpso/fronts`` (default ``~/.cache/pymoo-hmobbpso/fronts``);
+    ``PYMOO_HMOBBPSO_CACHE=off`` (or ``0``, ``no``) disables it.
+    """
+    if os.environ.get("PYMOO_HMOBBPSO_CACHE", "").strip().lower() in ("off", "0", "no"):
+        return None
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    folder = Path(base) / "pymoo-hmobbpso" / "fronts"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        if not os.access(folder, os.W_OK):
+            return None
+    except OSError:
+        return None
+    return folder
+
+
+def _cache_key(problem: PathPlanning, objectives: tuple[str, ...], K: int,
+               refine: bool) -> str:
+    from pymoo_hmobbpso import __version__
+
+    content = {
+        "scenario": problem.scenario.to_dict(), "n_lines": problem.n_lines,
+        "alpha": problem.alpha, "wall_clearance": problem.wall_clearance,
+        "objectives": list(objectives), "resolution": K, "refine": bool(refine),
+        "algorithm": FRONT_ALGORITHM, "version": __version__,
+    }
+    text = json.dumps(content, sort_keys=True, default=float)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _load(path: Path, problem: PathPlanning, objectives: tuple[str, ...],
+          source: str) -> ParetoFront | None:
+    """A stored front, re-evaluated: None unless every point is feasible with its stored F."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            X, F_all = np.array(z["X"], dtype=float), np.array(z["F"], dtype=float)
+            meta = json.loads(str(z["meta"]))
+    except Exception:  # noqa: BLE001 - an unreadable cache file is recomputed
+        return None
+    if X.ndim != 2 or X.shape[1] != problem.n_lines or F_all.shape != (len(X), 3) \
+            or not len(X):
+        return None
+    F, ok = _evaluate(problem, X)
+    if not ok.all() or not np.array_equal(F, F_all):
+        return None
+    cols = [_OBJ_INDEX[o] for o in objectives]
+    return ParetoFront(F=F[:, cols].copy(), X=X, objectives=objectives, F_all=F,
+                       resolution=int(meta["resolution"]),
+                       lattice_points=int(meta["lattice_points"]),
+                       seconds=float(meta["seconds"]), source=source)
+
+
+def _save(path: Path, front: ParetoFront) -> None:
+    meta = json.dumps({"resolution": front.resolution, "lattice_points": front.lattice_points,
+                       "seconds": front.seconds, "objectives": list(front.objectives)})
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
+        with os.fdopen(fd, "wb") as fh:
+            np.savez_compressed(fh, X=front.X, F=front.F_all, meta=np.array(meta))
+        os.replace(tmp, path)
+    except OSError:
+        try:
+            os.unlink(tmp)
+        except (OSError, UnboundLocalError):
+            pass
+
+
+def pareto_front_of(problem: PathPlanning, objectives=OBJECTIVES,
+                    resolution: int = FRONT_RESOLUTION, refine: bool = True,
+                    cache: bool = True) -> ParetoFront:
+    """The Pareto front of the encoding of ``problem``, with its decision vectors.
+
+    Parameters
+    ----------
+    problem
+        The :class:`PathPlanning` problem (its lines, bounds, robot radius, alpha and
+        wall rule all count).
+    objectives
+        ``("length", "smoothness", "safety")`` (default), ``("length", "safety")`` or
+        ``("length", "smoothness")``; the columns of ``F`` come in this canonical order.
+    resolution
+        K, the values per line of the lattice on which the front is exact.
+    refine
+        Shorten every lattice point within its homotopy class while keeping its largest
+        turn and its clearance (SLSQP), and keep the result when the evaluator confirms it.
+    cache
+        Look the front up in memory, in the fronts shipped with the package and in the user
+        cache (:func:`front_cache_dir`), and store a computed one there.
+
+    Returns a :class:`ParetoFront`; every row of ``X`` is collision-free and evaluates
+    (``problem.evaluate``) exactly to its row of ``F``. Raises :class:`NoPathError` when no
+    lattice path is collision-free.
+    """
+    problem = _check_problem(problem)
+    objectives = _check_objectives(objectives)
+    K = _check_resolution(resolution)
+    if not cache:
+        return _compute(problem, objectives, K, bool(refine))
+    key = _cache_key(problem, objectives, K, bool(refine))
+    if key in _MEMO:
+        return _MEMO[key]
+    front = _load(SHIPPED_DIR / f"{key}.npz", problem, objectives, "shipped") \
+        if (SHIPPED_DIR / f"{key}.npz").is_file() else None
+    folder = front_cache_dir() if front is None else None
+    if front is None and folder is not None and (folder / f"{key}.npz").is_file():
+        front = _load(folder / f"{key}.npz", problem, objectives, "cache")
+    if front is None:
+        front = _compute(problem, objectives, K, bool(refine))
+        if folder is not None:
+            _save(folder / f"{key}.npz", front)
+    if len(_MEMO) > 64:
+        _MEMO.clear()
+    _MEMO[key] = front
+    return front
+
+
+def _ship(names: list[str] | None = None) -> None:
+    """Compute the built-in maps' fronts of the default problem and store them in the package.
+
+    ``python -m pymoo_hmobbpso.planners.front`` (after a change of the algorithm or of the
+    package version, which are part of the key): prints one line per front with its time.
+    """
+    from pymoo_hmobbpso.errors import NoPathError
+    from pymoo_hmobbpso.scenario import Scenario
+
+    SHIPPED_DIR.mkdir(exist_ok=True)
+    for old in SHIPPED_DIR.glob("*.npz"):
+        old.unlink()
+    index = {}
+    for name in names or Scenario.builtin_names():
+        problem = PathPlanning(Scenario.builtin(name))
+        for objectives in (OBJECTIVES, ("length", "safety"), ("length", "smoothness")):
+            try:
+                front = _compute(problem, objectives, FRONT_RESOLUTION, True)
+            except NoPathError:
+                print(f"{name}: no path")
+                break
+            key = _cache_key(problem, objectives, FRONT_RESOLUTION, True)
+            _save(SHIPPED_DIR / f"{key}.npz", front)
+            index[key] = {"map": name, "objectives": list(objectives),
+                          "resolution": FRONT_RESOLUTION, "points": len(front),
+                          "lattice_points": front.lattice_points,
+                          "seconds": round(front.seconds, 2)}
+            print(f"{name} {'/'.join(objectives)}: {len(front)} points "
+                  f"({front.lattice_points} on the lattice), {front.seconds:.1f} s", flush=True)
+    (SHIPPED_DIR / "index.json").write_text(json.dumps(index, indent=1) + "\n",
+                                            encoding="utf-8")
+
+
+if __name__ == "__main__":  # pragma: no cover - maintenance command
+    import sys
+
+    _ship(sys.argv[1:] or None)

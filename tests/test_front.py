@@ -1,0 +1,226 @@
+"""The exact Pareto front of the encoding: brute force on small lattices, the shipped fronts,
+the extremes, the cache, the pymoo hook and short runs of two algorithms against it."""
+
+from __future__ import annotations
+
+import itertools
+import os
+import warnings
+
+import numpy as np
+import pytest
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.indicators.igd_plus import IGDPlus
+from pymoo.optimize import minimize
+
+from pymoo_hmobbpso import HMOBBPSO
+from pymoo_hmobbpso.indicators import additive_epsilon, front_quality
+from pymoo_hmobbpso.planners import (
+    FRONT_RESOLUTION,
+    NoPathError,
+    front_cache_dir,
+    pareto_front_of,
+    safest_encoded_path,
+    shortest_encoded_path,
+)
+from pymoo_hmobbpso.planners import front as front_module
+from pymoo_hmobbpso.problem import OBJECTIVES, PathPlanning
+from pymoo_hmobbpso.scenario import Scenario
+
+WITH_PATH = [n for n in Scenario.builtin_names() if n != "walled-off"]
+PAIRS = [OBJECTIVES, ("length", "safety"), ("length", "smoothness")]
+
+
+def small_map() -> Scenario:
+    """Three obstacles between S and T in a 20 x 10 box; two of them block the line ST."""
+    return Scenario(
+        (1.0, 5.0), (19.0, 5.2),
+        [[(6, 2), (9, 2), (9, 7.5), (6, 7.5)],
+         [(12, 4), (14, 1), (15.5, 8.5)],
+         [(3, 8), (5, 8.5), (4, 9.6)]],
+        bounds=(0, 0, 20, 10), name="small")
+
+
+def brute_front(problem: PathPlanning, K: int, cols: list[int]) -> np.ndarray:
+    """The non-dominated F (in ``cols``) of all K^m lattice paths, by enumeration."""
+    axes = [np.linspace(lo, hi, K) for lo, hi in zip(problem.xl, problem.xu, strict=True)]
+    X = np.array(list(itertools.product(*axes)))
+    out = problem.evaluate(X, return_as_dictionary=True)
+    F = out["F"][out["G"][:, 0] <= 0][:, cols]
+    dominated = np.array([np.any(np.all(F <= f, axis=1) & np.any(F < f, axis=1)) for f in F])
+    return np.unique(F[~dominated], axis=0)
+
+
+def same_points(A: np.ndarray, B: np.ndarray, tol: float = 1e-9) -> bool:
+    """Every point of A has a point of B within tol in every objective, and back."""
+    def covered(P, Q):
+        return all(np.any(np.all(np.abs(Q - p) <= tol * (1 + np.abs(p)), axis=1)) for p in P)
+    return covered(A, B) and covered(B, A)
+
+
+@pytest.mark.parametrize("walls", [False, True])
+@pytest.mark.parametrize("objectives", PAIRS)
+@pytest.mark.parametrize("m, K", [(3, 9), (4, 7)])
+def test_lattice_front_equals_brute_force(m, K, objectives, walls):
+    problem = PathPlanning(small_map(), n_lines=m, wall_clearance=walls)
+    cols = [OBJECTIVES.index(o) for o in objectives]
+    front = pareto_front_of(problem, objectives, resolution=K, refine=False, cache=False)
+    brute = brute_front(problem, K, cols)
+    assert len(brute) >= 1
+    assert same_points(front.F, brute)
+    # no two front points within the tolerance of each other: the sets match one to one
+    assert len(np.unique(np.round(front.F, 6), axis=0)) == len(brute)
+
+
+@pytest.mark.parametrize("name, m, K", [("paper-exp1", 4, 7), ("cluttered", 4, 7),
+                                        ("nonconvex", 3, 9)])
+def test_lattice_front_on_a_builtin_map_equals_brute_force(name, m, K):
+    problem = PathPlanning(Scenario.builtin(name), n_lines=m)
+    front = pareto_front_of(problem, resolution=K, refine=False, cache=False)
+    assert same_points(front.F, brute_front(problem, K, [0, 1, 2]))
+
+
+def test_lattice_front_with_many_points_equals_brute_force():
+    problem = PathPlanning(small_map(), n_lines=3)
+    front = pareto_front_of(problem, resolution=15, refine=False, cache=False)
+    brute = brute_front(problem, 15, [0, 1, 2])
+    assert len(brute) >= 8 and same_points(front.F, brute)
+
+
+def test_refined_front_is_verified_and_improves_the_lattice():
+    problem = PathPlanning(small_map(), n_lines=4)
+    lattice = pareto_front_of(problem, resolution=15, refine=False, cache=False)
+    refined = pareto_front_of(problem, resolution=15, cache=False)
+    out = problem.evaluate(refined.X, return_as_dictionary=True)
+    assert np.array_equal(out["F"], refined.F) and np.all(out["G"] <= 0)
+    # refinement only adds and shortens: every lattice point is weakly dominated
+    assert np.all([np.any(np.all(refined.F <= f + 1e-12, axis=1)) for f in lattice.F])
+    assert refined.F[:, 0].min() < lattice.F[:, 0].min()
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    return {name: pareto_front_of(PathPlanning(Scenario.builtin(name))) for name in WITH_PATH}
+
+
+@pytest.mark.parametrize("name", WITH_PATH)
+def test_shipped_front_points_are_feasible_and_reevaluate_exactly(shipped, name):
+    front = shipped[name]
+    assert front.source == "shipped" and front.resolution == FRONT_RESOLUTION
+    problem = PathPlanning(Scenario.builtin(name))
+    out = problem.evaluate(front.X, return_as_dictionary=True)
+    assert np.all(out["G"][:, 0] <= 0)
+    assert np.array_equal(out["F"], front.F)
+    # non-dominated and sorted by length
+    F = front.F
+    assert not any(np.any(np.all(F <= f, axis=1) & np.any(F < f, axis=1)) for f in F)
+    assert np.all(np.diff(F[:, 0]) >= 0)
+
+
+@pytest.mark.parametrize("name", WITH_PATH)
+def test_extremes_agree_with_the_planners(shipped, name):
+    problem = PathPlanning(Scenario.builtin(name))
+    front = shipped[name]
+    best = shortest_encoded_path(problem)
+    assert front.F[:, 0].min() == pytest.approx(best.length, rel=1e-9)
+    safe = safest_encoded_path(problem)
+    d_max = -np.log(front.F[:, 2].min()) / problem.alpha
+    assert d_max == pytest.approx(safe.clearance, rel=1e-6)
+
+
+@pytest.mark.parametrize("objectives", PAIRS[1:])
+def test_two_objective_fronts_are_shipped_and_consistent(objectives):
+    problem = PathPlanning(Scenario.builtin("paper-exp1"))
+    two = pareto_front_of(problem, objectives)
+    three = pareto_front_of(problem)
+    assert two.source == "shipped" and two.F.shape[1] == 2
+    assert np.array_equal(two.F, two.F_all[:, [OBJECTIVES.index(o) for o in objectives]])
+    # the 2-objective front is at least as good as the projection of the 3-objective one
+    cols = [OBJECTIVES.index(o) for o in objectives]
+    proj = three.F_all[:, cols]
+    assert np.all([np.any(np.all(two.F <= f + 1e-9, axis=1)) for f in proj])
+
+
+def test_pymoo_hook_and_indicators_work():
+    problem = PathPlanning(Scenario.builtin("paper-exp1"))
+    pf = problem.pareto_front()
+    front = pareto_front_of(problem)
+    assert np.array_equal(pf, front.F)
+    assert np.array_equal(problem.pareto_set(), front.X)
+    assert IGDPlus(pf)(pf) == 0.0
+    assert front_quality(pf, pf)["hv_ratio"] == pytest.approx(1.0)
+
+
+def test_walled_off_raises_no_path_error():
+    problem = PathPlanning(Scenario.builtin("walled-off"))
+    with pytest.raises(NoPathError):
+        pareto_front_of(problem, resolution=20, cache=False)
+    with pytest.raises(NoPathError):
+        problem.pareto_front()
+
+
+def test_bad_arguments():
+    problem = PathPlanning(small_map(), n_lines=3)
+    with pytest.raises(ValueError, match="objectives"):
+        pareto_front_of(problem, ("smoothness", "safety"))
+    with pytest.raises(ValueError, match="resolution"):
+        pareto_front_of(problem, resolution=1)
+    with pytest.raises(TypeError):
+        pareto_front_of("paper-exp1")
+
+
+def test_disk_cache_round_trip_and_unwritable_folder(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setattr(front_module, "_MEMO", {})
+    problem = PathPlanning(small_map(), n_lines=3)
+    first = pareto_front_of(problem, resolution=12, refine=False)
+    assert first.source == "computed"
+    files = list((tmp_path / "pymoo-hmobbpso" / "fronts").glob("*.npz"))
+    assert len(files) == 1
+    monkeypatch.setattr(front_module, "_MEMO", {})
+    again = pareto_front_of(PathPlanning(small_map(), n_lines=3), resolution=12, refine=False)
+    assert again.source == "cache"
+    assert np.array_equal(again.F, first.F) and np.array_equal(again.X, first.X)
+    # another content, another key: alpha changes F
+    other = pareto_front_of(PathPlanning(small_map(), n_lines=3, alpha=2.0), resolution=12,
+                            refine=False)
+    assert other.source == "computed"
+    # a corrupt cache file is recomputed, not trusted
+    files[0].write_bytes(b"not a front")
+    monkeypatch.setattr(front_module, "_MEMO", {})
+    assert pareto_front_of(problem, resolution=12, refine=False).source == "computed"
+    # an unusable cache folder: no cache, no crash
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))
+    assert front_cache_dir() is None
+    monkeypatch.setattr(front_module, "_MEMO", {})
+    assert pareto_front_of(problem, resolution=12, refine=False).source == "computed"
+    monkeypatch.setenv("PYMOO_HMOBBPSO_CACHE", "off")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert front_cache_dir() is None
+
+
+@pytest.mark.skipif(os.name == "nt" or os.geteuid() == 0, reason="root ignores permissions")
+def test_read_only_cache_folder(tmp_path, monkeypatch):
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    folder.chmod(0o500)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(folder))
+    try:
+        assert front_cache_dir() is None
+    finally:
+        folder.chmod(0o700)
+
+
+@pytest.mark.parametrize("make", [lambda: HMOBBPSO(pop_size=30), lambda: NSGA2(pop_size=30)])
+def test_no_short_run_beats_the_reference(shipped, make):
+    problem = PathPlanning(Scenario.builtin("nonconvex"))
+    ref = shipped["nonconvex"].F
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = minimize(problem, make(), ("n_gen", 60), seed=3)
+    out = problem.evaluate(np.atleast_2d(res.opt.get("X")), return_as_dictionary=True)
+    F = out["F"][out["G"][:, 0] <= 0]
+    assert len(F)
+    assert additive_epsilon(ref, F) <= 0.005
