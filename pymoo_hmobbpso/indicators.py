@@ -125,3 +125,88 @@ class Coverage(Indicator):
 
     def _do(self, F: np.ndarray, *args, **kwargs) -> float:
         return float(weakly_dominated(F, self.B).mean())
+
+
+# ------------------------------------------------------------------ against a reference front
+# Scores of a front against the exact front of the encoding (pymoo_hmobbpso.planners.
+# pareto_front_of), in one fixed normalisation per map: the ideal and nadir of the reference.
+
+__all__ += ["REFERENCE_POINT", "reference_normalisation", "hv_ratio", "igd_plus",
+            "additive_epsilon", "front_quality"]
+
+#: Reference point of :func:`hv_ratio` in every normalised objective.
+REFERENCE_POINT = 1.1
+
+
+def reference_normalisation(reference: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """(ideal, nadir) of a reference front; an objective with nadir == ideal gets nadir + 1."""
+    R = _as_front(reference, "reference")
+    if R.shape[0] == 0:
+        raise ValueError("the reference front is empty")
+    ideal, nadir = R.min(axis=0), R.max(axis=0)
+    return ideal, np.where(nadir > ideal, nadir, ideal + 1.0)
+
+
+def _normalised(F: ArrayLike, reference: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    R = _as_front(reference, "reference")
+    ideal, nadir = reference_normalisation(R)
+    A = _as_front(F, "F", n_obj=R.shape[1])
+    A = A.reshape(-1, R.shape[1])
+    return (A - ideal) / (nadir - ideal), (R - ideal) / (nadir - ideal)
+
+
+def hv_ratio(F: ArrayLike, reference: ArrayLike, ref_point: float = REFERENCE_POINT) -> float:
+    """HV(F) / HV(reference), both normalised by the reference's ideal and nadir.
+
+    The reference point is ``ref_point`` (default 1.1) in every normalised objective; points
+    beyond it count nothing. 1 means F covers as much as the exact front; above 1 is only
+    possible if F beats the reference. An empty F gives 0.
+    """
+    from pymoo.indicators.hv import HV
+
+    A, R = _normalised(F, reference)
+    hv = HV(ref_point=np.full(R.shape[1], float(ref_point)))
+    return float(hv(A)) / float(hv(R)) if len(A) else 0.0
+
+
+def igd_plus(F: ArrayLike, reference: ArrayLike) -> float:
+    """IGD+ of F to the reference front, in the reference's normalisation.
+
+    The mean over reference points r of min over f in F of ||max(f - r, 0)||_2 (Ishibuchi et
+    al. 2015): 0 when F weakly dominates every reference point. An empty F gives inf.
+    """
+    A, R = _normalised(F, reference)
+    if not len(A):
+        return float("inf")
+    best = np.full(len(R), np.inf)
+    step = max(1, 2**20 // max(1, R.size))
+    for k in range(0, len(A), step):
+        D = np.maximum(A[k:k + step, None, :] - R[None, :, :], 0.0)
+        best = np.minimum(best, np.sqrt((D * D).sum(axis=2)).min(axis=0))
+    return float(best.mean())
+
+
+def additive_epsilon(reference: ArrayLike, F: ArrayLike) -> float:
+    """I_eps+(reference, F): how far F gets beyond the reference, normalised objectives.
+
+    max over f in F of min over r of max_k (r_k - f_k): the smallest eps such that every f is
+    weakly dominated by some r - eps. At most 0 when the reference weakly dominates all of F;
+    a positive value is the largest amount by which a point of F beats the reference. An
+    empty F gives -inf.
+    """
+    A, R = _normalised(F, reference)
+    if not len(A):
+        return float("-inf")
+    out = -np.inf
+    step = max(1, 2**20 // max(1, R.size))
+    for k in range(0, len(A), step):
+        E = (R[None, :, :] - A[k:k + step, None, :]).max(axis=2).min(axis=1)
+        out = max(out, float(E.max()))
+    return out
+
+
+def front_quality(F: ArrayLike, reference: ArrayLike,
+                  ref_point: float = REFERENCE_POINT) -> dict[str, float]:
+    """``hv_ratio``, ``igd_plus`` and ``epsilon`` (= ``additive_epsilon(reference, F)``) of F."""
+    return {"hv_ratio": hv_ratio(F, reference, ref_point), "igd_plus": igd_plus(F, reference),
+            "epsilon": additive_epsilon(reference, F)}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -148,3 +149,63 @@ def test_coverage_large_sets_are_chunked_correctly():
     for a in A:
         expected |= np.all(a <= B, axis=1)
     assert np.array_equal(weakly_dominated(A, B), expected)
+
+
+# ------------------------------------------------------------------ against a reference front
+def _brute_hv(P, ref):
+    """Exact hypervolume by coordinate compression: count the dominated grid cells."""
+    P = np.asarray(P, float)
+    P = P[np.all(P < ref, axis=1)]
+    if not len(P):
+        return 0.0
+    axes = [np.unique(np.r_[P[:, k], ref[k]]) for k in range(P.shape[1])]
+    total = 0.0
+    for cell in itertools.product(*[range(len(a) - 1) for a in axes]):
+        lo = np.array([axes[k][c] for k, c in enumerate(cell)])
+        hi = np.array([axes[k][c + 1] for k, c in enumerate(cell)])
+        if np.any(np.all(P <= lo, axis=1)):
+            total += float(np.prod(hi - lo))
+    return total
+
+
+def _norm(F, R):
+    ideal, nadir = R.min(0), R.max(0)
+    nadir = np.where(nadir > ideal, nadir, ideal + 1)
+    return (F - ideal) / (nadir - ideal), (R - ideal) / (nadir - ideal)
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("n_obj", [2, 3])
+def test_reference_scores_match_brute_force(seed, n_obj):
+    from pymoo_hmobbpso.indicators import additive_epsilon, front_quality, hv_ratio, igd_plus
+
+    rng = np.random.default_rng(seed)
+    R = rng.random((7, n_obj)) * [100, 90, 1][:n_obj]
+    F = rng.random((6, n_obj)) * [120, 100, 1.2][:n_obj]
+    A, Rn = _norm(F, R)
+    ref = np.full(n_obj, 1.1)
+    assert hv_ratio(F, R) == pytest.approx(_brute_hv(A, ref) / _brute_hv(Rn, ref), rel=1e-9)
+    igd = np.mean([min(np.linalg.norm(np.maximum(a - r, 0)) for a in A) for r in Rn])
+    assert igd_plus(F, R) == pytest.approx(igd, rel=1e-12)
+    eps = max(min(max(r - a) for r in Rn) for a in A)
+    assert additive_epsilon(R, F) == pytest.approx(eps, rel=1e-12)
+    q = front_quality(F, R)
+    assert q == {"hv_ratio": hv_ratio(F, R), "igd_plus": igd_plus(F, R),
+                 "epsilon": additive_epsilon(R, F)}
+
+
+def test_reference_scores_edge_cases():
+    from pymoo.indicators.igd_plus import IGDPlus
+
+    from pymoo_hmobbpso.indicators import additive_epsilon, hv_ratio, igd_plus
+
+    R = np.array([[0.0, 1.0], [1.0, 0.0], [0.5, 0.5]])
+    assert hv_ratio(R, R) == 1.0 and igd_plus(R, R) == 0.0 and additive_epsilon(R, R) == 0.0
+    assert hv_ratio(np.empty((0, 2)), R) == 0.0 and igd_plus(np.empty((0, 2)), R) == np.inf
+    assert additive_epsilon(R, R - 0.1) == pytest.approx(0.1)
+    F = np.array([[0.2, 0.9], [0.9, 0.3]])
+    assert igd_plus(F, R) == pytest.approx(IGDPlus(R)(F))  # R is already normalised
+    with pytest.raises(ValueError):
+        hv_ratio(F, np.empty((0, 2)))
+    with pytest.raises(ValueError):
+        igd_plus(np.array([[np.nan, 1.0]]), R)
