@@ -4,7 +4,8 @@ For every built-in map the lower bounds first: the true shortest path (visibilit
 touching allowed, so an infimum), the shortest path the encoding can express and the
 largest clearance it can express (``pymoo_hmobbpso.planners``), with their wall times.
 Then for HMOBBPSO (each DE variant), MOCPSO, MOLPSO, MOLTPSO, pymoo's NSGA2, MOPSO_CD and
-CMOPSO (N = 50, 200 generations, seeds 1..30), and for HMOBBPSO and NSGA-II seeded by the
+CMOPSO (N = 50, 10,000 evaluations each, the DE repair's included; seeds 1..30), and for
+HMOBBPSO and NSGA-II seeded by the
 planners (``PlannerSampling``; HMOBBPSO also with a 50-member archive instead of the
 paper's 10, the size of NSGA-II's final set):
 
@@ -17,13 +18,22 @@ paper's 10, the size of NSGA-II's final set):
   nadir of the union of all final fronts of the map (every algorithm and seed of this
   benchmark), reference point 1.1 per objective, 0 for a run with no feasible path (the
   study report's convention).
+- HV ratio and IGD+: median over the seeds of HV(front) / HV(exact front) and of IGD+ to the
+  exact front of the encoding (``pareto_front_of``, the shipped reference), both in the
+  reference's own normalisation (its ideal and nadir; HV reference point 1.1);
+  ``pymoo_hmobbpso.indicators.front_quality``.
+- eps: per map the largest additive epsilon I_eps+(reference, union of all runs) in the same
+  normalisation: the most by which any run's path beats a reference point (<= 0: none does).
+
+``--convergence`` instead prints the fronts' convergence table: points, time, HV (in the
+finest front's normalisation) at K = 50, 100, 200 and the additive epsilon between K and 2K.
 
 pymoo 0.6.2's MOPSO_CD and CMOPSO draw from unseeded generators inside, so their rows do
 not repeat exactly from run to run; every other row does.
 
-    python benchmarks/quality.py                               # everything (heavy)
+    python benchmarks/quality.py --jobs 2      # everything (heavy), writes benchmarks/results/
     python benchmarks/quality.py --seeds 3 --maps paper-exp1   # a quick look
-    python benchmarks/quality.py --jobs 2 --json quality.json
+    python benchmarks/quality.py --convergence
 """
 
 from __future__ import annotations
@@ -36,16 +46,20 @@ import time
 import warnings
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 from pymoo.core.algorithm import Algorithm
 from pymoo.indicators.hv import HV
 from pymoo.optimize import minimize
 
+from pymoo_hmobbpso.indicators import additive_epsilon, front_quality
 from pymoo_hmobbpso.planners import (
     DEFAULT_RESOLUTION,
+    FRONT_RESOLUTION,
     NoPathError,
     PlannerSampling,
+    pareto_front_of,
     safest_encoded_path,
     shortest_encoded_path,
     shortest_path,
@@ -55,6 +69,8 @@ from pymoo_hmobbpso.scenario import Scenario
 
 REF = 1.1
 POP = 50
+EVALS = 10_000
+RESULTS = Path(__file__).with_name("results")
 
 
 def _swarm(cls_name: str, variant: str, planner: bool = False,
@@ -131,27 +147,30 @@ def lower_bounds(name: str) -> dict:
 
 def run_one(task: tuple[str, str, int, int]) -> dict:
     """One run; the final set is re-evaluated and only collision-free members are kept."""
-    name, label, seed, n_gen = task
+    name, label, seed, n_eval = task
     problem = PathPlanning(Scenario.builtin(name))
     t = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        res = minimize(problem, ALGORITHMS[label](), ("n_gen", n_gen), seed=seed)
+        res = minimize(problem, ALGORITHMS[label](), ("n_eval", n_eval), seed=seed)
     dt = time.perf_counter() - t
     F = np.empty((0, 3))
     if res.opt is not None and len(res.opt):
         X = np.atleast_2d(res.opt.get("X"))
         out = problem.evaluate(X, return_as_dictionary=True)
         F = out["F"][out["G"][:, 0] <= 0]
-    return {"map": name, "algorithm": label, "seed": seed, "F": F.tolist(), "time": dt}
+    return {"map": name, "algorithm": label, "seed": seed, "F": F.tolist(), "time": dt,
+            "n_eval": int(res.algorithm.evaluator.n_eval)}
 
 
 def _median(v: list[float]) -> float:
     return float(np.median(v)) if v else math.nan
 
 
-def summarise(bounds: dict, runs: list[dict], alpha: float = 1.0) -> list[dict]:
-    """Per algorithm on one map: feasible share, gaps (median, worst), median HV."""
+def summarise(bounds: dict, runs: list[dict], alpha: float = 1.0,
+              reference: np.ndarray | None = None) -> list[dict]:
+    """Per algorithm on one map: feasible share, gaps (median, worst), median HV, HV ratio
+    and IGD+ against the reference front, and each algorithm's largest epsilon."""
     fronts = [np.asarray(r["F"], dtype=float).reshape(-1, 3) for r in runs]
     union = np.concatenate(fronts) if fronts else np.empty((0, 3))
     hv = None
@@ -172,6 +191,8 @@ def summarise(bounds: dict, runs: list[dict], alpha: float = 1.0) -> list[dict]:
                 d_best = -math.log(max(f[:, 2].min(), 1e-300)) / alpha
                 sgap.append(100.0 * (1.0 - d_best / bounds["clearance"]))
         hvs = [float(hv(f)) if (hv is not None and len(f)) else 0.0 for _, f in mine]
+        quality = [front_quality(f, reference) for _, f in mine] if reference is not None \
+            else []
         below = [g for g in lgap + sgap if g < -1e-6]
         if below:  # an algorithm beat an exact bound: the planner would be wrong
             print(f"WARNING: {label} on {bounds['map']} beats the encoded optimum by "
@@ -181,6 +202,10 @@ def summarise(bounds: dict, runs: list[dict], alpha: float = 1.0) -> list[dict]:
             "length_gap_median": _median(lgap), "length_gap_worst": max(lgap, default=math.nan),
             "safety_gap_median": _median(sgap), "safety_gap_worst": max(sgap, default=math.nan),
             "hv_median": _median(hvs), "time_median": _median([r["time"] for r, _ in mine]),
+            "hv_ratio_median": _median([q["hv_ratio"] for q in quality]),
+            "igd_plus_median": _median([q["igd_plus"] for q in quality]),
+            "epsilon_max": max((q["epsilon"] for q in quality), default=math.nan),
+            "n_eval_median": _median([r.get("n_eval", math.nan) for r, _ in mine]),
         })
     return rows
 
@@ -189,62 +214,115 @@ def _fmt(v: float | None, spec: str) -> str:
     return "–" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
 
 
-def print_tables(all_bounds: list[dict], rows: list[dict], n_gen: int, seeds: int) -> None:
-    """The lower bounds, then one Markdown table of every map and algorithm."""
-    print(f"Lower bounds (encoded shortest at the default resolution K = {DEFAULT_RESOLUTION}; "
-          "times in seconds, warm)\n")
-    print("| map | \\|ST\\| | visibility graph | encoded shortest | encoded max clearance "
-          "| t VG | t shortest | t safest |")
-    print("|---|---|---|---|---|---|---|---|")
+def tables(all_bounds: list[dict], refs: list[dict], rows: list[dict], n_eval: int,
+           seeds: int) -> str:
+    """The lower bounds, the reference fronts, then one table of every map and algorithm."""
+    out = [f"Lower bounds (encoded shortest at the default resolution K = {DEFAULT_RESOLUTION}; "
+           "times in seconds, warm)\n",
+           "| map | \\|ST\\| | visibility graph | encoded shortest | encoded max clearance "
+           "| t VG | t shortest | t safest |", "|---|---|---|---|---|---|---|---|"]
     for b in all_bounds:
-        print(f"| {b['map']} | {b['st']:.3f} | {_fmt(b['vg'], '.4f')} | "
-              f"{_fmt(b['shortest'], '.4f')} | {_fmt(b['clearance'], '.4f')} | "
-              f"{b['t_vg']:.3f} | {_fmt(b['t_shortest'], '.3f')} | "
-              f"{_fmt(b['t_safest'], '.3f')} |")
-    print(f"\nN = {POP}, {n_gen} generations, seeds 1..{seeds}; gaps in %, HV normalised per "
-          "map\n")
-    print("| map | algorithm | feasible | length gap median | worst | safety gap median "
-          "| worst | HV median | s/run |")
-    print("|---|---|---|---|---|---|---|---|---|")
+        out.append(f"| {b['map']} | {b['st']:.3f} | {_fmt(b['vg'], '.4f')} | "
+                   f"{_fmt(b['shortest'], '.4f')} | {_fmt(b['clearance'], '.4f')} | "
+                   f"{b['t_vg']:.3f} | {_fmt(b['t_shortest'], '.3f')} | "
+                   f"{_fmt(b['t_safest'], '.3f')} |")
+    out += [f"\nReference fronts (pareto_front_of, K = {FRONT_RESOLUTION}); eps = largest "
+            "I_eps+(reference, union of all runs), normalised\n",
+            "| map | points | lattice points | s to compute | eps |", "|---|---|---|---|---|"]
+    for r in refs:
+        out.append(f"| {r['map']} | {r['points']} | {r['lattice_points']} | "
+                   f"{r['seconds']:.1f} | {r['epsilon']:.5f} |")
+    out += [f"\nN = {POP}, {n_eval} evaluations, seeds 1..{seeds}; gaps in %, HV normalised per "
+            "map; HV ratio and IGD+ against the reference front\n",
+            "| map | algorithm | feasible | length gap median | worst | safety gap median "
+            "| worst | HV median | HV ratio | IGD+ | eps | s/run |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        print(f"| {r['map']} | {r['algorithm']} | {r['feasible']}/{r['runs']} | "
-              f"{_fmt(r['length_gap_median'], '.3f')} | {_fmt(r['length_gap_worst'], '.3f')} | "
-              f"{_fmt(r['safety_gap_median'], '.2f')} | {_fmt(r['safety_gap_worst'], '.2f')} | "
-              f"{_fmt(r['hv_median'], '.4f')} | {_fmt(r['time_median'], '.2f')} |")
+        out.append(
+            f"| {r['map']} | {r['algorithm']} | {r['feasible']}/{r['runs']} | "
+            f"{_fmt(r['length_gap_median'], '.3f')} | {_fmt(r['length_gap_worst'], '.3f')} | "
+            f"{_fmt(r['safety_gap_median'], '.2f')} | {_fmt(r['safety_gap_worst'], '.2f')} | "
+            f"{_fmt(r['hv_median'], '.4f')} | {_fmt(r['hv_ratio_median'], '.4f')} | "
+            f"{_fmt(r['igd_plus_median'], '.4f')} | {_fmt(r['epsilon_max'], '.4f')} | "
+            f"{_fmt(r['time_median'], '.2f')} |")
+    return "\n".join(out)
+
+
+def convergence(names: list[str], Ks=(50, 100, 200)) -> str:
+    """Points, time, HV and the additive epsilon between K and 2K of each map's front."""
+    from pymoo.indicators.hv import HV
+
+    out = ["| map | K | points | s | HV | eps(K, 2K) |", "|---|---|---|---|---|---|"]
+    for name in names:
+        problem = PathPlanning(Scenario.builtin(name))
+        fronts = {K: pareto_front_of(problem, resolution=K) for K in Ks}
+        fine = fronts[max(Ks)].F
+        ideal, nadir = fine.min(axis=0), fine.max(axis=0)
+        hv = HV(ref_point=np.full(3, REF), ideal=ideal, nadir=nadir, zero_to_one=True,
+                norm_ref_point=False)
+        for K in Ks:
+            f = fronts[K]
+            eps = (f"{additive_epsilon(f.F, fronts[2 * K].F):.5f}" if 2 * K in fronts
+                   else "–")
+            out.append(f"| {name} | {K} | {len(f)} | {f.seconds:.1f} | {hv(f.F):.5f} | {eps} |")
+        print(out[-1], flush=True)
+    return "\n".join(out)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--maps", nargs="+", default=Scenario.builtin_names())
+    with_path = [n for n in Scenario.builtin_names() if n != "walled-off"]
+    ap.add_argument("--maps", nargs="+", default=with_path)
     ap.add_argument("--algorithms", nargs="+", default=list(ALGORITHMS),
                     choices=list(ALGORITHMS), metavar="LABEL")
     ap.add_argument("--seeds", type=int, default=30, help="seeds 1..SEEDS (default 30)")
-    ap.add_argument("--gens", type=int, default=200)
+    ap.add_argument("--evals", type=int, default=EVALS,
+                    help=f"evaluations per run (default {EVALS})")
     ap.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
-    ap.add_argument("--json", help="also write bounds and rows to this JSON file")
+    ap.add_argument("--out", default=str(RESULTS),
+                    help="folder of quality.json and quality.md (default benchmarks/results)")
+    ap.add_argument("--convergence", action="store_true",
+                    help="print the fronts' convergence table (K = 50, 100, 200) and stop")
     args = ap.parse_args()
 
+    if args.convergence:
+        print(convergence(args.maps))
+        return
     shortest_encoded_path(PathPlanning(Scenario.builtin(args.maps[0])), 10)  # compile
     t_all = time.perf_counter()
-    all_bounds = [lower_bounds(name) for name in args.maps]
     # seed-major order: a load change on the machine hits every algorithm alike
-    tasks = [(name, label, seed, args.gens) for seed in range(1, args.seeds + 1)
+    tasks = [(name, label, seed, args.evals) for seed in range(1, args.seeds + 1)
              for name in args.maps for label in args.algorithms]
     if args.jobs > 1:
         with ProcessPoolExecutor(args.jobs) as pool:
             runs = list(pool.map(run_one, tasks, chunksize=1))
     else:
         runs = [run_one(t) for t in tasks]
-    rows = []
+    t_runs = time.perf_counter() - t_all
+    all_bounds = [lower_bounds(name) for name in args.maps]
+    rows, refs = [], []
     for b in all_bounds:
-        rows += summarise(b, [r for r in runs if r["map"] == b["map"]])
-    print_tables(all_bounds, rows, args.gens, args.seeds)
-    print(f"\ntotal {time.perf_counter() - t_all:.0f} s on {os.cpu_count()} CPUs, "
-          f"{args.jobs} job(s)")
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump({"bounds": all_bounds, "rows": rows, "seeds": args.seeds,
-                       "gens": args.gens, "pop_size": POP}, fh, indent=1)
+        mine = [r for r in runs if r["map"] == b["map"]]
+        try:
+            ref = pareto_front_of(PathPlanning(Scenario.builtin(b["map"])))
+        except NoPathError:
+            ref = None
+        rows += summarise(b, mine, reference=None if ref is None else ref.F)
+        if ref is not None:
+            union = np.concatenate([np.asarray(r["F"], float).reshape(-1, 3) for r in mine])
+            refs.append({"map": b["map"], "points": len(ref), "source": ref.source,
+                         "lattice_points": ref.lattice_points, "seconds": ref.seconds,
+                         "epsilon": additive_epsilon(ref.F, union)})
+    text = tables(all_bounds, refs, rows, args.evals, args.seeds)
+    text += (f"\n\nruns {t_runs:.0f} s, total {time.perf_counter() - t_all:.0f} s on "
+             f"{os.cpu_count()} CPUs, {args.jobs} job(s)")
+    print(text)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "quality.md").write_text(text + "\n", encoding="utf-8")
+    with open(out / "quality.json", "w", encoding="utf-8") as fh:
+        json.dump({"bounds": all_bounds, "references": refs, "rows": rows,
+                   "seeds": args.seeds, "n_eval": args.evals, "pop_size": POP}, fh, indent=1)
 
 
 if __name__ == "__main__":

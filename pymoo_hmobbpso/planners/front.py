@@ -333,24 +333,33 @@ def _refine_point(problem: PathPlanning, y: np.ndarray, F3: np.ndarray, d: float
         turns = _last_call(lambda z: _turn_constraints(z, dx, limit))
         cons.append({"type": "ineq", "fun": lambda z: turns(z)[0],
                      "jac": lambda z: turns(z)[1]})
-    if "safety" in objectives and d > 0:
-        model = _full_model(problem).near(y, 1.1 * d + 1e-3 * scale)
-        floor = d + 1e-10 * scale
-        pieces = _last_call(model.pieces)
-
-        cons.append({"type": "ineq", "fun": lambda z: pieces(z)[0] - floor,
-                     "jac": lambda z: pieces(z)[1]})
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        res = minimize(lambda z: _encoded_length(z, dx), y,
-                       jac=lambda z: _encoded_length_grad(z, dx),
-                       bounds=list(zip(problem.xl, problem.xu, strict=True)),
-                       constraints=cons, method="SLSQP",
-                       options={"maxiter": 60, "ftol": 1e-11})
-    z = np.clip(res.x, problem.xl, problem.xu)
-    if not np.all(np.isfinite(z)):
-        return None
-    return z
+    bounds = list(zip(problem.xl, problem.xu, strict=True))
+    cols = [_OBJ_INDEX[o] for o in objectives]
+    full = _full_model(problem) if "safety" in objectives and d > 0 else None
+    reach = 1.1 * d + 1e-3 * scale
+    for _ in range(3):  # a piece left out may come too close: widen the model and retry
+        extra = list(cons)
+        if full is not None:
+            pieces = _last_call(full.near(y, reach).pieces)
+            floor = d + 1e-10 * scale
+            extra.append({"type": "ineq", "fun": lambda z, p=pieces: p(z)[0] - floor,
+                          "jac": lambda z, p=pieces: p(z)[1]})
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = minimize(lambda z: _encoded_length(z, dx), y,
+                           jac=lambda z: _encoded_length_grad(z, dx), bounds=bounds,
+                           constraints=extra, method="SLSQP",
+                           options={"maxiter": 60, "ftol": 1e-11})
+        z = np.clip(res.x, problem.xl, problem.xu)
+        if not np.all(np.isfinite(z)):
+            return None
+        Fz, ok = _evaluate(problem, z[None, :])
+        if ok[0] and np.all(Fz[0, cols] <= F3[cols]) and Fz[0, 0] < F3[0]:
+            return z
+        if full is None:
+            return None
+        reach *= 4.0
+    return None
 
 
 # --------------------------------------------------------------------------- the front
