@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from pymoo_hmobbpso.planners.base import (
@@ -30,17 +32,25 @@ from pymoo_hmobbpso.planners.refine import (
 from pymoo_hmobbpso.problem import PathPlanning
 
 
-def _uniform_grid(problem: PathPlanning, resolution: int):
-    """The checked problem and K, its uniform lattice, feasibility masks and clearances.
+@dataclass(frozen=True)
+class _UniformGrid:
+    """The common start of the clearance planners (:func:`safest_encoded_path`,
+    :func:`tradeoff_encoded_paths`): the checked problem, K, its uniform lattice, the
+    feasibility mask and the segment clearances of every stage."""
 
-    The common start of the clearance planners (:func:`safest_encoded_path`,
-    :func:`tradeoff_encoded_paths`): returns (problem, K, lattice, ok, C).
-    """
-    problem = _check_problem(problem)
-    K = _check_resolution(resolution)
-    L = _Lattice.uniform(problem, K)
-    ok = L.feasibility()
-    return problem, K, L, ok, L.clearances(ok)
+    problem: PathPlanning
+    K: int
+    lattice: _Lattice
+    feasible: list[np.ndarray]
+    clearance: list[np.ndarray]
+
+    @classmethod
+    def of(cls, problem: PathPlanning, resolution: int) -> _UniformGrid:
+        problem = _check_problem(problem)
+        K = _check_resolution(resolution)
+        L = _Lattice.uniform(problem, K)
+        ok = L.feasibility()
+        return cls(problem, K, L, ok, L.clearances(ok))
 
 
 def shortest_encoded_path(problem: PathPlanning, resolution: int = DEFAULT_RESOLUTION,
@@ -61,10 +71,10 @@ def shortest_encoded_path(problem: PathPlanning, resolution: int = DEFAULT_RESOL
     problem = _check_problem(problem)
     K = _check_resolution(resolution)
     L = _Lattice.uniform(problem, K)
-    (fc, pred, bc, succ), idx = _verified_dp(L, L.feasibility())
+    (cost_to, pred_node, cost_from, succ_node), idx = _verified_dp(L, L.feasibility())
     if idx is None:
         raise _no_encoded_path(problem, K)
-    best = float(fc[-1][0])
+    best = float(cost_to[-1][0])
     y_grid = _y_of(L, idx)
     if not refine:
         return _verified(problem, y_grid[1:-1], best, K)
@@ -72,9 +82,9 @@ def shortest_encoded_path(problem: PathPlanning, resolution: int = DEFAULT_RESOL
     # candidate classes: best grid paths through every node within the window
     cands = [y_grid]
     for s in range(1, L.n_stages):
-        through = fc[s] + bc[s]
+        through = cost_to[s] + cost_from[s]
         for k in np.flatnonzero(through <= best * (1.0 + window)):
-            cands.append(_y_of(L, _path_through(pred, succ, s, int(k))))
+            cands.append(_y_of(L, _path_through(pred_node, succ_node, s, int(k))))
     cands.sort(key=lambda y: problem.length(y[None, 1:-1])[0])
     cor = L.cor
     seen: set[bytes] = set()
@@ -119,8 +129,9 @@ def safest_encoded_path(problem: PathPlanning, resolution: int = 120, refine: bo
 
     Raises :class:`NoPathError` when no grid path is collision-free.
     """
-    problem, K, L, ok, C = _uniform_grid(problem, resolution)
-    c, y = _lexi_bottleneck(L, C, ok)
+    grid = _UniformGrid.of(problem, resolution)
+    problem, K, L, C = grid.problem, grid.K, grid.lattice, grid.clearance
+    c, y = _lexi_bottleneck(L, C, grid.feasible)
     if y is None:
         raise _no_encoded_path(problem, K)
     grid_c = c
@@ -162,7 +173,8 @@ def tradeoff_encoded_paths(problem: PathPlanning, n: int = 8,
     exact (length, clearance) Pareto front of the grid, sampled. Duplicates are dropped.
     Raises :class:`NoPathError` when no grid path is collision-free.
     """
-    problem, K, L, ok, C = _uniform_grid(problem, resolution)
+    grid = _UniformGrid.of(problem, resolution)
+    problem, K, L, ok, C = grid.problem, grid.K, grid.lattice, grid.feasible, grid.clearance
     c_max = _bottleneck_dp(L, C)
     _, idx = _verified_dp(L, [o.copy() for o in ok])
     if idx is None:

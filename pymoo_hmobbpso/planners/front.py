@@ -337,11 +337,11 @@ def _refine_point(problem: PathPlanning, y: np.ndarray, F3: np.ndarray, d: float
     cols = [_OBJ_INDEX[o] for o in objectives]
     full = _full_model(problem) if "safety" in objectives and d > 0 else None
     reach = 1.1 * d + 1e-3 * scale
+    floor = d + 1e-10 * scale  # a hair above: the kernel must confirm >= d
     for _ in range(3):  # a piece left out may come too close: widen the model and retry
         extra = list(cons)
         if full is not None:
             pieces = _last_call(full.near(y, reach).pieces)
-            floor = d + 1e-10 * scale
             extra.append({"type": "ineq", "fun": lambda z, p=pieces: p(z)[0] - floor,
                           "jac": lambda z, p=pieces: p(z)[1]})
         with warnings.catch_warnings():

@@ -79,26 +79,28 @@ def _segment_hits(problem: PathPlanning, y_full: np.ndarray) -> np.ndarray:
 def _shortest_dp(L: _Lattice, ok: list[np.ndarray]):
     """Min-length DP on feasibility masks ``ok`` (one per stage).
 
-    Returns forward costs, predecessors, backward costs and successors (lists per level).
+    Returns four lists with one array per level: ``cost_to`` (the shortest length from S to
+    each node), ``pred_node`` (its predecessor on that path), ``cost_from`` (the shortest
+    length from each node to T) and ``succ_node`` (its successor on that path).
     """
     n = L.n_stages
-    fc = [np.zeros(1)]
-    pred = [np.zeros(1, dtype=np.int64)]
+    cost_to = [np.zeros(1)]
+    pred_node = [np.zeros(1, dtype=np.int64)]
     for s in range(n):
-        C = np.where(ok[s], fc[s][:, None] + L.lengths(s), np.inf)
+        C = np.where(ok[s], cost_to[s][:, None] + L.lengths(s), np.inf)
         j = np.argmin(C, axis=0)
-        pred.append(j)
-        fc.append(C[j, np.arange(C.shape[1])])
-    bc = [None] * (n + 1)
-    succ = [None] * (n + 1)
-    bc[n] = np.zeros(1)
-    succ[n] = np.zeros(1, dtype=np.int64)
+        pred_node.append(j)
+        cost_to.append(C[j, np.arange(C.shape[1])])
+    cost_from = [None] * (n + 1)
+    succ_node = [None] * (n + 1)
+    cost_from[n] = np.zeros(1)
+    succ_node[n] = np.zeros(1, dtype=np.int64)
     for s in range(n - 1, -1, -1):
-        C = np.where(ok[s], L.lengths(s) + bc[s + 1][None, :], np.inf)
+        C = np.where(ok[s], L.lengths(s) + cost_from[s + 1][None, :], np.inf)
         k = np.argmin(C, axis=1)
-        succ[s] = k
-        bc[s] = C[np.arange(C.shape[0]), k]
-    return fc, pred, bc, succ
+        succ_node[s] = k
+        cost_from[s] = C[np.arange(C.shape[0]), k]
+    return cost_to, pred_node, cost_from, succ_node
 
 
 def _verified_dp(L: _Lattice, ok: list[np.ndarray]):
@@ -160,10 +162,10 @@ def _lexi_bottleneck(L: _Lattice, C: list[np.ndarray], ok: list[np.ndarray] | No
             return 0.0, None
         _, idx = _verified_dp(L, [o.copy() for o in ok])
         return 0.0, (None if idx is None else _y_of(L, idx))
-    fc, pred, bc, succ = _shortest_dp(L, [M >= c for M in C])
-    if not np.isfinite(fc[-1][0]):
+    cost_to, pred_node, cost_from, succ_node = _shortest_dp(L, [M >= c for M in C])
+    if not np.isfinite(cost_to[-1][0]):
         return 0.0, None
-    return c, _y_of(L, _path_through(pred, succ, L.n_stages, 0))
+    return c, _y_of(L, _path_through(pred_node, succ_node, L.n_stages, 0))
 
 
 def _window_lattice(problem: PathPlanning, y: np.ndarray, w: np.ndarray, n: int) -> _Lattice:

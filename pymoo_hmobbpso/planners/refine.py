@@ -104,35 +104,29 @@ class _ClearanceModel:
         parts = problem.scenario.parts
         self.x = problem.all_x
         self.m = problem.n_lines
-        sv, vv, se, ee, e0, e1 = [], [], [], [], [], []
+        vertex_seg, vertex_xy, end_seg, end_which, edge_from, edge_to = [], [], [], [], [], []
         for p in range(parts.n_parts):
             V = problem.to_local(parts.verts[p, : parts.n_verts[p]])
             lo, hi = V[:, 0].min(), V[:, 0].max()
             for s in range(self.m + 1):
                 if max(lo - self.x[s + 1], self.x[s] - hi) >= reach:
                     continue
-                sv.append(np.full(len(V), s))
-                vv.append(V)
+                vertex_seg.append(np.full(len(V), s))
+                vertex_xy.append(V)
                 for end in (0, 1):
-                    se.append(np.full(len(V), s))
-                    ee.append(np.full(len(V), end))
-                    e0.append(V)
-                    e1.append(np.roll(V, -1, axis=0))
+                    end_seg.append(np.full(len(V), s))
+                    end_which.append(np.full(len(V), end))
+                    edge_from.append(V)
+                    edge_to.append(np.roll(V, -1, axis=0))
 
         def cat(z, shape):
             return np.concatenate(z) if z else np.zeros(shape)
 
-        self.sv, self.vv = cat(sv, 0).astype(np.int64), cat(vv, (0, 2))
-        self.se, self.ee = cat(se, 0).astype(np.int64), cat(ee, 0).astype(np.int64)
-        self.e0, self.e1 = cat(e0, (0, 2)), cat(e1, (0, 2))
-        if y_ref is not None:
-            self.wall_rows = None
-            near = self.pieces(y_ref)[0] <= reach
-            nv = len(self.sv)
-            kv, ke = near[:nv], near[nv:]
-            self.sv, self.vv = self.sv[kv], self.vv[kv]
-            self.se, self.ee, self.e0, self.e1 = (self.se[ke], self.ee[ke], self.e0[ke],
-                                                  self.e1[ke])
+        self.vertex_seg = cat(vertex_seg, 0).astype(np.int64)
+        self.vertex_xy = cat(vertex_xy, (0, 2))
+        self.end_seg = cat(end_seg, 0).astype(np.int64)
+        self.end_which = cat(end_which, 0).astype(np.int64)
+        self.edge_from, self.edge_to = cat(edge_from, (0, 2)), cat(edge_to, (0, 2))
         # walls: distance of waypoint i to each wall = const + coef * y'_i
         self.wall_rows = None
         if problem.wall_clearance:
@@ -144,16 +138,19 @@ class _ClearanceModel:
             coef = np.array([nx, -nx, ny, -ny])
             self.wall_rows = (const.ravel(), np.tile(coef, self.m),
                               np.repeat(np.arange(self.m), 4))
+        if y_ref is not None:
+            self.__dict__.update(self.near(y_ref, reach).__dict__)
 
     def near(self, y_ref: np.ndarray, reach: float) -> _ClearanceModel:
         """A copy that keeps only the pieces whose value at ``y_ref`` is at most ``reach``."""
         out = copy.copy(self)
         walls, out.wall_rows = out.wall_rows, None
         near = out.pieces(y_ref)[0] <= reach
-        nv = len(out.sv)
+        nv = len(out.vertex_seg)
         kv, ke = near[:nv], near[nv:]
-        out.sv, out.vv = out.sv[kv], out.vv[kv]
-        out.se, out.ee, out.e0, out.e1 = out.se[ke], out.ee[ke], out.e0[ke], out.e1[ke]
+        out.vertex_seg, out.vertex_xy = out.vertex_seg[kv], out.vertex_xy[kv]
+        out.end_seg, out.end_which = out.end_seg[ke], out.end_which[ke]
+        out.edge_from, out.edge_to = out.edge_from[ke], out.edge_to[ke]
         out.wall_rows = walls
         return out
 
@@ -166,21 +163,21 @@ class _ClearanceModel:
         """Values of all pieces at the m y' and their Jacobian (pieces x m)."""
         m = self.m
         y_full = np.concatenate(([0.0], y, [0.0]))
-        P0, P1 = self._ends(y_full, self.sv)
-        dv, u, r = _point_segment(self.vv, P0, P1)
+        P0, P1 = self._ends(y_full, self.vertex_seg)
+        dv, u, r = _point_segment(self.vertex_xy, P0, P1)
         dv_safe = np.maximum(dv, 1e-300)
         gv0 = -(1.0 - u) * r[:, 1] / dv_safe
         gv1 = -u * r[:, 1] / dv_safe
-        Q0, Q1 = self._ends(y_full, self.se)
-        E = np.where(self.ee[:, None] == 0, Q0, Q1)
-        de, _, re = _point_segment(E, self.e0, self.e1)
+        Q0, Q1 = self._ends(y_full, self.end_seg)
+        E = np.where(self.end_which[:, None] == 0, Q0, Q1)
+        de, _, re = _point_segment(E, self.edge_from, self.edge_to)
         ge = re[:, 1] / np.maximum(de, 1e-300)
         g = np.concatenate((dv, de))
-        s = np.concatenate((self.sv, self.se))
+        s = np.concatenate((self.vertex_seg, self.end_seg))
         J = np.zeros((len(g), m))
         rows = np.arange(len(g))
-        for col, gr in ((s - 1, np.concatenate((gv0, np.where(self.ee == 0, ge, 0.0)))),
-                        (s, np.concatenate((gv1, np.where(self.ee == 1, ge, 0.0))))):
+        for col, gr in ((s - 1, np.concatenate((gv0, np.where(self.end_which == 0, ge, 0.0)))),
+                        (s, np.concatenate((gv1, np.where(self.end_which == 1, ge, 0.0))))):
             ok = (col >= 0) & (col < m)  # level s is variable s - 1; S and T are fixed
             J[rows[ok], col[ok]] += gr[ok]
         if self.wall_rows is not None:
