@@ -26,7 +26,8 @@ paper's 10, the size of NSGA-II's final set):
   normalisation: the most by which any run's path beats a reference point (<= 0: none does).
 
 ``--convergence`` instead prints the fronts' convergence table: points, time, HV (in the
-finest front's normalisation) at K = 50, 100, 200 and the additive epsilon between K and 2K.
+finest front's normalisation) at each K of ``--ks`` (default 50, 100, 200) and the additive
+epsilon between K and 2K.
 
 pymoo 0.6.2's MOPSO_CD and CMOPSO draw from unseeded generators inside, so their rows do
 not repeat exactly from run to run; every other row does.
@@ -159,8 +160,8 @@ def run_one(task: tuple[str, str, int, int]) -> dict:
         X = np.atleast_2d(res.opt.get("X"))
         out = problem.evaluate(X, return_as_dictionary=True)
         F = out["F"][out["G"][:, 0] <= 0]
-    return {"map": name, "algorithm": label, "seed": seed, "F": F.tolist(), "time": dt,
-            "n_eval": int(res.algorithm.evaluator.n_eval)}
+    return {"map": name, "algorithm": label, "seed": seed, "evals": n_eval, "F": F.tolist(),
+            "time": dt, "n_eval": int(res.algorithm.evaluator.n_eval)}
 
 
 def _median(v: list[float]) -> float:
@@ -281,23 +282,54 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
     ap.add_argument("--out", default=str(RESULTS),
                     help="folder of quality.json and quality.md (default benchmarks/results)")
+    ap.add_argument("--log", help="append every finished run to this JSON-lines file and "
+                    "skip the runs it already holds (resume)")
     ap.add_argument("--convergence", action="store_true",
-                    help="print the fronts' convergence table (K = 50, 100, 200) and stop")
+                    help="print the fronts' convergence table (see --ks) and stop")
+    ap.add_argument("--ks", nargs="+", type=int, default=[50, 100, 200],
+                    help="resolutions of the convergence table (default 50 100 200)")
     args = ap.parse_args()
 
     if args.convergence:
-        print(convergence(args.maps))
+        print(convergence(args.maps, tuple(args.ks)))
         return
     shortest_encoded_path(PathPlanning(Scenario.builtin(args.maps[0])), 10)  # compile
     t_all = time.perf_counter()
     # seed-major order: a load change on the machine hits every algorithm alike
     tasks = [(name, label, seed, args.evals) for seed in range(1, args.seeds + 1)
              for name in args.maps for label in args.algorithms]
-    if args.jobs > 1:
-        with ProcessPoolExecutor(args.jobs) as pool:
-            runs = list(pool.map(run_one, tasks, chunksize=1))
-    else:
-        runs = [run_one(t) for t in tasks]
+    runs = []
+    if args.log and os.path.exists(args.log):  # resume: keep the runs already logged
+        with open(args.log, encoding="utf-8") as fh:
+            for line in fh:
+                try:
+                    runs.append(json.loads(line))
+                except json.JSONDecodeError:
+                    pass  # a line cut by an interruption
+        wanted = set(tasks)
+        runs = [r for r in runs if (r["map"], r["algorithm"], r["seed"], r.get("evals"))
+                in wanted]
+        done = {(r["map"], r["algorithm"], r["seed"], r["evals"]) for r in runs}
+        tasks = [t for t in tasks if t not in done]
+    log = open(args.log, "a", encoding="utf-8") if args.log else None
+    try:
+        if args.jobs > 1:
+            with ProcessPoolExecutor(args.jobs) as pool:
+                results = pool.map(run_one, tasks, chunksize=1)
+                for r in results:
+                    runs.append(r)
+                    if log:
+                        log.write(json.dumps(r) + "\n")
+                        log.flush()
+        else:
+            for t in tasks:
+                runs.append(run_one(t))
+                if log:
+                    log.write(json.dumps(runs[-1]) + "\n")
+                    log.flush()
+    finally:
+        if log:
+            log.close()
     t_runs = time.perf_counter() - t_all
     all_bounds = [lower_bounds(name) for name in args.maps]
     rows, refs = [], []

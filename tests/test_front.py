@@ -111,6 +111,10 @@ def test_shipped_front_points_are_feasible_and_reevaluate_exactly(shipped, name)
     out = problem.evaluate(front.X, return_as_dictionary=True)
     assert np.all(out["G"][:, 0] <= 0)
     assert np.array_equal(out["F"], front.F)
+    # the stored file holds exactly these values (on the machine that computed them)
+    key = front_module._cache_key(problem, OBJECTIVES, FRONT_RESOLUTION, True)
+    with np.load(front_module.SHIPPED_DIR / f"{key}.npz") as z:
+        assert np.array_equal(z["F"], out["F"]) and np.array_equal(z["X"], front.X)
     # non-dominated and sorted by length
     F = front.F
     assert not any(np.any(np.all(F <= f, axis=1) & np.any(F < f, axis=1)) for f in F)

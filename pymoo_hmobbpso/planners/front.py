@@ -438,7 +438,10 @@ def _refined(problem: PathPlanning, X: np.ndarray, F: np.ndarray,
 
 
 def _compute(problem: PathPlanning, objectives: tuple[str, ...], K: int,
-             refine: bool) -> ParetoFront:
+             refine: bool, extra: ParetoFront | None = None) -> ParetoFront:
+    """The front; ``extra`` (the refined three-objective front, for a two-objective one) adds
+    candidates: refinement works per homotopy class, so a point refined under both
+    bottlenecks may be shorter than the two-objective sweep's point of its level."""
     t0 = time.perf_counter()
     cols = [_OBJ_INDEX[o] for o in objectives]
     L = _Lattice.uniform(problem, K)
@@ -453,6 +456,8 @@ def _compute(problem: PathPlanning, objectives: tuple[str, ...], K: int,
     n_lattice = len(X)
     if refine:
         X, F = _refined(problem, X, F, objectives)
+        if extra is not None:
+            X, F = np.vstack([X, extra.X]), np.vstack([F, extra.F_all])
         keep = _non_dominated(F[:, cols])
         X, F = X[keep], F[keep]
     order = np.lexsort(F[:, cols][:, ::-1].T)
@@ -498,7 +503,9 @@ def _cache_key(problem: PathPlanning, objectives: tuple[str, ...], K: int,
 
 def _load(path: Path, problem: PathPlanning, objectives: tuple[str, ...],
           source: str) -> ParetoFront | None:
-    """A stored front, re-evaluated: None unless every point is feasible with its stored F."""
+    """A stored front, re-evaluated: None unless every point is collision-free and
+    evaluates to its stored F (to 1e-9 relative, for another CPU's last bits); the F
+    returned is this machine's evaluation."""
     try:
         with np.load(path, allow_pickle=False) as z:
             X, F_all = np.array(z["X"], dtype=float), np.array(z["F"], dtype=float)
@@ -509,7 +516,7 @@ def _load(path: Path, problem: PathPlanning, objectives: tuple[str, ...],
             or not len(X):
         return None
     F, ok = _evaluate(problem, X)
-    if not ok.all() or not np.array_equal(F, F_all):
+    if not ok.all() or not np.allclose(F, F_all, rtol=1e-9, atol=1e-12):
         return None
     cols = [_OBJ_INDEX[o] for o in objectives]
     return ParetoFront(F=F[:, cols].copy(), X=X, objectives=objectives, F_all=F,
@@ -562,8 +569,11 @@ def pareto_front_of(problem: PathPlanning, objectives=OBJECTIVES,
     problem = _check_problem(problem)
     objectives = _check_objectives(objectives)
     K = _check_resolution(resolution)
+    extra = None
+    if refine and len(objectives) == 2:
+        extra = pareto_front_of(problem, OBJECTIVES, K, refine=True, cache=cache)
     if not cache:
-        return _compute(problem, objectives, K, bool(refine))
+        return _compute(problem, objectives, K, bool(refine), extra)
     key = _cache_key(problem, objectives, K, bool(refine))
     if key in _MEMO:
         return _MEMO[key]
@@ -573,7 +583,7 @@ def pareto_front_of(problem: PathPlanning, objectives=OBJECTIVES,
     if front is None and folder is not None and (folder / f"{key}.npz").is_file():
         front = _load(folder / f"{key}.npz", problem, objectives, "cache")
     if front is None:
-        front = _compute(problem, objectives, K, bool(refine))
+        front = _compute(problem, objectives, K, bool(refine), extra)
         if folder is not None:
             _save(folder / f"{key}.npz", front)
     if len(_MEMO) > 64:
@@ -582,35 +592,43 @@ def pareto_front_of(problem: PathPlanning, objectives=OBJECTIVES,
     return front
 
 
-def _ship(names: list[str] | None = None) -> None:
+def _ship(names: list[str] | None = None, keep_existing: bool = False) -> None:
     """Compute the built-in maps' fronts of the default problem and store them in the package.
 
     ``python -m pymoo_hmobbpso.planners.front`` (after a change of the algorithm or of the
     package version, which are part of the key): prints one line per front with its time.
+    ``--keep`` reuses the shipped fronts that still load (and verify).
     """
     from pymoo_hmobbpso.errors import NoPathError
     from pymoo_hmobbpso.scenario import Scenario
 
     SHIPPED_DIR.mkdir(exist_ok=True)
-    for old in SHIPPED_DIR.glob("*.npz"):
-        old.unlink()
     index = {}
     for name in names or Scenario.builtin_names():
         problem = PathPlanning(Scenario.builtin(name))
+        three = None
         for objectives in (OBJECTIVES, ("length", "safety"), ("length", "smoothness")):
+            key = _cache_key(problem, objectives, FRONT_RESOLUTION, True)
+            path = SHIPPED_DIR / f"{key}.npz"
+            front = _load(path, problem, objectives, "shipped") if keep_existing \
+                and path.is_file() else None
             try:
-                front = _compute(problem, objectives, FRONT_RESOLUTION, True)
+                if front is None:
+                    front = _compute(problem, objectives, FRONT_RESOLUTION, True, three)
+                    _save(path, front)
             except NoPathError:
                 print(f"{name}: no path")
                 break
-            key = _cache_key(problem, objectives, FRONT_RESOLUTION, True)
-            _save(SHIPPED_DIR / f"{key}.npz", front)
+            three = front if three is None else three
             index[key] = {"map": name, "objectives": list(objectives),
                           "resolution": FRONT_RESOLUTION, "points": len(front),
                           "lattice_points": front.lattice_points,
                           "seconds": round(front.seconds, 2)}
             print(f"{name} {'/'.join(objectives)}: {len(front)} points "
                   f"({front.lattice_points} on the lattice), {front.seconds:.1f} s", flush=True)
+    for stale in SHIPPED_DIR.glob("*.npz"):
+        if stale.stem not in index:
+            stale.unlink()
     (SHIPPED_DIR / "index.json").write_text(json.dumps(index, indent=1) + "\n",
                                             encoding="utf-8")
 
@@ -618,4 +636,5 @@ def _ship(names: list[str] | None = None) -> None:
 if __name__ == "__main__":  # pragma: no cover - maintenance command
     import sys
 
-    _ship(sys.argv[1:] or None)
+    args = [a for a in sys.argv[1:] if a != "--keep"]
+    _ship(args or None, keep_existing="--keep" in sys.argv[1:])
