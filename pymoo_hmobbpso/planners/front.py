@@ -391,6 +391,32 @@ def _evaluate(problem: PathPlanning, X: np.ndarray):
     return out["F"], out["G"][:, 0] <= 0
 
 
+def _banded_lattice(problem: PathPlanning, K: int, band: int) -> _Lattice:
+    """The uniform lattice plus a fine band around the refined shortest encoded path.
+
+    A corridor narrower than the lattice spacing h holds no uniform lattice value, so its
+    trade-off paths would be missing (the shortest path through it is found at K = 400 and
+    refined). The band adds 2 * band + 1 values per line at spacing h / band, from one
+    spacing below to one above the shortest path's y'.
+    """
+    from pymoo_hmobbpso.errors import NoPathError
+    from pymoo_hmobbpso.planners.encoded import shortest_encoded_path
+
+    L = _Lattice.uniform(problem, K)
+    try:
+        x = shortest_encoded_path(problem).x
+    except NoPathError:
+        return L
+    h = (problem.xu - problem.xl) / (K - 1)
+    Y = [L.Y[0]]
+    for j in range(problem.n_lines):
+        extra = np.clip(x[j] + h[j] * np.linspace(-1.0, 1.0, 2 * band + 1),
+                        problem.xl[j], problem.xu[j])
+        Y.append(np.unique(np.concatenate([L.Y[j + 1], extra])))
+    Y.append(L.Y[-1])
+    return _Lattice(problem, Y)
+
+
 def _refined(problem: PathPlanning, X: np.ndarray, F: np.ndarray,
              objectives: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
     """The lattice front and its refinements, every one verified (a superset of the result).
@@ -438,13 +464,13 @@ def _refined(problem: PathPlanning, X: np.ndarray, F: np.ndarray,
 
 
 def _compute(problem: PathPlanning, objectives: tuple[str, ...], K: int,
-             refine: bool, extra: ParetoFront | None = None) -> ParetoFront:
+             refine: bool, extra: ParetoFront | None = None, band: int = 0) -> ParetoFront:
     """The front; ``extra`` (the refined three-objective front, for a two-objective one) adds
     candidates: refinement works per homotopy class, so a point refined under both
     bottlenecks may be shorter than the two-objective sweep's point of its level."""
     t0 = time.perf_counter()
     cols = [_OBJ_INDEX[o] for o in objectives]
-    L = _Lattice.uniform(problem, K)
+    L = _banded_lattice(problem, K, band) if refine and band else _Lattice.uniform(problem, K)
     X = _lattice_candidates(problem, L, objectives)
     if len(X):
         F, ok = _evaluate(problem, X)
@@ -488,7 +514,7 @@ def front_cache_dir() -> Path | None:
 
 
 def _cache_key(problem: PathPlanning, objectives: tuple[str, ...], K: int,
-               refine: bool) -> str:
+               refine: bool, band: int = 0) -> str:
     from pymoo_hmobbpso import __version__
 
     content = {
@@ -497,6 +523,8 @@ def _cache_key(problem: PathPlanning, objectives: tuple[str, ...], K: int,
         "objectives": list(objectives), "resolution": K, "refine": bool(refine),
         "algorithm": FRONT_ALGORITHM, "version": __version__,
     }
+    if band:
+        content["band"] = int(band)
     text = json.dumps(content, sort_keys=True, default=float)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
@@ -542,7 +570,7 @@ def _save(path: Path, front: ParetoFront) -> None:
 
 def pareto_front_of(problem: PathPlanning, objectives=OBJECTIVES,
                     resolution: int = FRONT_RESOLUTION, refine: bool = True,
-                    cache: bool = True) -> ParetoFront:
+                    cache: bool = True, band: int = 0) -> ParetoFront:
     """The Pareto front of the encoding of ``problem``, with its decision vectors.
 
     Parameters
@@ -557,7 +585,13 @@ def pareto_front_of(problem: PathPlanning, objectives=OBJECTIVES,
         K, the values per line of the lattice on which the front is exact.
     refine
         Shorten every lattice point within its homotopy class while keeping its largest
-        turn and its clearance (SLSQP), and keep the result when the evaluator confirms it.
+        turn and its clearance (SLSQP), keep the result when the evaluator confirms it,
+        and add the refined shortest and safest encoded paths. ``refine=False`` gives the
+        exact front of the uniform lattice.
+    band
+        With ``refine``, also put 2 * band + 1 lattice values per line at spacing h / band
+        around the refined shortest encoded path (h the lattice spacing), for corridors
+        narrower than h; 0 (default) for none. Part of the cache key.
     cache
         Look the front up in memory, in the fronts shipped with the package and in the user
         cache (:func:`front_cache_dir`), and store a computed one there.
@@ -569,12 +603,15 @@ def pareto_front_of(problem: PathPlanning, objectives=OBJECTIVES,
     problem = _check_problem(problem)
     objectives = _check_objectives(objectives)
     K = _check_resolution(resolution)
+    band = int(band)
+    if band < 0:
+        raise ValueError(f"band must be an integer >= 0, got {band!r}")
     extra = None
     if refine and len(objectives) == 2:
-        extra = pareto_front_of(problem, OBJECTIVES, K, refine=True, cache=cache)
+        extra = pareto_front_of(problem, OBJECTIVES, K, refine=True, cache=cache, band=band)
     if not cache:
-        return _compute(problem, objectives, K, bool(refine), extra)
-    key = _cache_key(problem, objectives, K, bool(refine))
+        return _compute(problem, objectives, K, bool(refine), extra, band)
+    key = _cache_key(problem, objectives, K, bool(refine), band)
     if key in _MEMO:
         return _MEMO[key]
     front = _load(SHIPPED_DIR / f"{key}.npz", problem, objectives, "shipped") \
@@ -583,7 +620,7 @@ def pareto_front_of(problem: PathPlanning, objectives=OBJECTIVES,
     if front is None and folder is not None and (folder / f"{key}.npz").is_file():
         front = _load(folder / f"{key}.npz", problem, objectives, "cache")
     if front is None:
-        front = _compute(problem, objectives, K, bool(refine), extra)
+        front = _compute(problem, objectives, K, bool(refine), extra, band)
         if folder is not None:
             _save(folder / f"{key}.npz", front)
     if len(_MEMO) > 64:
