@@ -8,6 +8,7 @@ non-zero exit code, Ctrl-C with code 130. ``HMOBBPSO_DEBUG=1`` shows the traceba
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -77,6 +78,13 @@ def _add_scenarios(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_command("cmd_scenarios"))
 
 
+def _add_endpoints(p: argparse.ArgumentParser) -> None:
+    for key in ("start", "target"):
+        p.add_argument(f"--{key}", nargs=2, type=_float_in(-math.inf), default=None,
+                       metavar=("X", "Y"), help=f"{key} (replaces the map's; needed for a grid, "
+                       f"GeoJSON or WKT file without one)")
+
+
 def _add_show(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("show", help="draw a map",
                        description="Draw a built-in map or a scenario file.")
@@ -91,6 +99,7 @@ def _add_show(sub: argparse._SubParsersAction) -> None:
                    "shortest path")
     p.add_argument("--robot-radius", type=_float_in(0.0), default=None, metavar="R",
                    help="robot radius (default: the map's)")
+    _add_endpoints(p)
     p.set_defaults(func=_command("cmd_show"))
 
 
@@ -112,6 +121,7 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
                    help="safety degree exp(-A d) parameter (default 1)")
     p.add_argument("--robot-radius", type=_float_in(0.0), default=None, metavar="R",
                    help="inflate the obstacles by R (default: the map's radius)")
+    _add_endpoints(p)
     p.add_argument("--reference", action="store_true",
                    help="also compute the exact shortest and safest encoded paths and the true "
                    "shortest path, print and draw them")
@@ -158,6 +168,9 @@ def build_parser() -> argparse.ArgumentParser:
     from pymoo_hmobbpso.app.study_commands import add_commands
 
     add_commands(sub)
+    from pymoo_hmobbpso.app import import_command
+
+    import_command.add_command(sub)
     return parser
 
 
