@@ -244,27 +244,8 @@ def _uncross(origins: np.ndarray, normals: np.ndarray, lo: np.ndarray, hi: np.nd
             return
 
 
-def route_frame(scenario: Scenario, route: np.ndarray | None = None,
-                n_lines: int | None = None, spacing: float | None = None) -> RouteFrame:
-    """Lines along ``route`` (default: the true shortest path, :func:`shortest_path`).
-
-    One line through every inner corner (angle-bisector direction) plus lines perpendicular
-    to the segments, spread by arc length: ``n_lines`` in all (at least one per corner;
-    default: the corners plus 8 more, the paper's density along a straight route), or one
-    every ``spacing`` along the route. Extents: the free width along each line, then cut so
-    that no two lines cross (module docstring).
-    """
-    if not isinstance(scenario, Scenario):
-        raise HMOBBPSOError(f"scenario must be a Scenario, got {type(scenario).__name__}")
-    R = shortest_path(scenario).waypoints if route is None else np.array(route, dtype=float)
-    if R.ndim != 2 or R.shape[1] != 2 or len(R) < 2 or not np.all(np.isfinite(R)):
-        raise HMOBBPSOError(f"route must be a (k >= 2, 2) array of finite points, got shape "
-                            f"{R.shape}")
-    keep = np.ones(len(R), dtype=bool)
-    keep[1:] = np.hypot(*np.diff(R, axis=0).T) > 0
-    R = R[keep]
-    if len(R) < 2:
-        raise HMOBBPSOError("route must have two distinct points")
+def _place_lines(R: np.ndarray, n_lines: int | None, spacing: float | None):
+    """Origins, normals, arc positions, corner flags of the lines along R, and R's heading."""
     D = np.diff(R, axis=0)
     seg = np.hypot(D[:, 0], D[:, 1])
     U = D / seg[:, None]
@@ -304,7 +285,32 @@ def route_frame(scenario: Scenario, route: np.ndarray | None = None,
         s0 += seg[k]
     if not origins:
         raise HMOBBPSOError("a route frame needs at least one line (n_lines >= 1)")
-    O, N = np.asarray(origins), np.asarray(normals)
+    return (np.asarray(origins), np.asarray(normals), np.asarray(arc), np.asarray(corner),
+            U[0].copy())
+
+
+def route_frame(scenario: Scenario, route: np.ndarray | None = None,
+                n_lines: int | None = None, spacing: float | None = None) -> RouteFrame:
+    """Lines along ``route`` (default: the true shortest path, :func:`shortest_path`).
+
+    One line through every inner corner (angle-bisector direction) plus lines perpendicular
+    to the segments, spread by arc length: ``n_lines`` in all (at least one per corner;
+    default: the corners plus 8 more, the paper's density along a straight route), or one
+    every ``spacing`` along the route. Extents: the free width along each line, then cut so
+    that no two lines cross (module docstring).
+    """
+    if not isinstance(scenario, Scenario):
+        raise HMOBBPSOError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    R = shortest_path(scenario).waypoints if route is None else np.array(route, dtype=float)
+    if R.ndim != 2 or R.shape[1] != 2 or len(R) < 2 or not np.all(np.isfinite(R)):
+        raise HMOBBPSOError(f"route must be a (k >= 2, 2) array of finite points, got shape "
+                            f"{R.shape}")
+    keep = np.ones(len(R), dtype=bool)
+    keep[1:] = np.hypot(*np.diff(R, axis=0).T) > 0
+    R = R[keep]
+    if len(R) < 2:
+        raise HMOBBPSOError("route must have two distinct points")
+    O, N, arc, corner, heading = _place_lines(R, n_lines, spacing)
     union = shapely.union_all(scenario.effective_polygons) if scenario.n_obstacles else None
     if union is not None:
         shapely.prepare(union)
@@ -321,8 +327,8 @@ def route_frame(scenario: Scenario, route: np.ndarray | None = None,
     # that every variable has lo < hi; waypoints there collide and are rejected
     lo = np.minimum(lo, -tiny)
     hi = np.maximum(hi, tiny)
-    return RouteFrame(route=R, origins=O, normals=N, lo=lo, hi=hi, arc=np.asarray(arc),
-                      corner=np.asarray(corner), heading=U[0].copy())
+    return RouteFrame(route=R, origins=O, normals=N, lo=lo, hi=hi, arc=arc, corner=corner,
+                      heading=heading)
 
 
 class RoutePlanning(PathPlanning):

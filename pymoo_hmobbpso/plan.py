@@ -149,6 +149,21 @@ def _non_dominated(F: np.ndarray) -> np.ndarray:
     return np.flatnonzero(keep)
 
 
+def _judge_and_refine(judge: PathPlanning, candidates: list[np.ndarray]):
+    """One judge for every candidate, then the never-worse refinement of the best of them."""
+    cleaned = []
+    for W in candidates:
+        keep = np.ones(len(W), dtype=bool)
+        keep[1:] = np.any(W[1:] != W[:-1], axis=1)
+        cleaned.append(W[keep])
+    F, cv, _ = path_objectives(judge, cleaned)
+    ok = np.flatnonzero(cv == 0)
+    nd = ok[_non_dominated(F[ok])]
+    return refine_front(judge, paths=[cleaned[i] for i in nd])
+
+
+# long: the four steps of the module docstring in order, each a few lines that share the
+# checked arguments; split up, each piece would take most of them as parameters
 def plan(scenario: Scenario, seed: int = 1, time_limit: float | None = None, *,
          algorithm: str | None = None, tol: float = 0.005, alpha: float = 1.0,
          wall_clearance: bool = False, n_eval: int = PLAN_EVALUATIONS, pop_size: int = 50,
@@ -228,16 +243,7 @@ def plan(scenario: Scenario, seed: int = 1, time_limit: float | None = None, *,
     if len(front_rt):
         candidates += list(rp.waypoints(front_rt.X))
 
-    # one judge for every candidate, then the never-worse refinement of the best of them
-    cleaned = []
-    for W in candidates:
-        keep = np.ones(len(W), dtype=bool)
-        keep[1:] = np.any(W[1:] != W[:-1], axis=1)
-        cleaned.append(W[keep])
-    F, cv, _ = path_objectives(judge, cleaned)
-    ok = np.flatnonzero(cv == 0)
-    nd = ok[_non_dominated(F[ok])]
-    front = refine_front(judge, paths=[cleaned[i] for i in nd])
+    front = _judge_and_refine(judge, candidates)
     order = np.lexsort(front.F.T[::-1])
     return Plan(
         F=front.F[order], paths=[front.paths[i] for i in order],
