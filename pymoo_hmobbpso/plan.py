@@ -162,8 +162,8 @@ def _judge_and_refine(judge: PathPlanning, candidates: list[np.ndarray]):
     return refine_front(judge, paths=[cleaned[i] for i in nd])
 
 
-# long: the four steps of the module docstring in order, each a few lines that share the
-# checked arguments; split up, each piece would take most of them as parameters
+# the four steps of the module docstring in order share the checked arguments; split up,
+# long: each piece would take most of them as parameters
 def plan(scenario: Scenario, seed: int = 1, time_limit: float | None = None, *,
          algorithm: str | None = None, tol: float = 0.005, alpha: float = 1.0,
          wall_clearance: bool = False, n_eval: int = PLAN_EVALUATIONS, pop_size: int = 50,
