@@ -56,6 +56,7 @@ nav:
       - Built-in maps: maps.md
       - Real maps (grids, GeoJSON): real-maps.md
       - Python API: api.md
+      - Planning at the limit: plan.md
       - Security and limits: security.md
   - Method:
       - Model: model.md
@@ -67,4 +68,5 @@ nav:
       - Study runner: study.md
       - Results: results.md
       - Quality against the optimum: quality.md
+      - OMPL as a peer: ompl.md
       - Performance: performance.md
