@@ -16,8 +16,6 @@ and are kept for users and as a cross-check in the tests.
 
 from __future__ import annotations
 
-import importlib
-
 import numpy as np
 from pymoo.core.problem import Problem
 
@@ -181,24 +179,16 @@ class PathPlanning(Problem):
         first answer per problem: pass ``use_cache=False`` to get another resolution.
         Raises :class:`~pymoo_hmobbpso.errors.NoPathError` on a map without a path.
         """
-        return _front_provider()(self, *args, **kwargs).F
+        from pymoo_hmobbpso.planners.front import pareto_front_of
+
+        return pareto_front_of(self, *args, **kwargs).F
 
     def _calc_pareto_set(self, *args, **kwargs):
         """The decision vectors of :meth:`_calc_pareto_front`, row for row."""
-        return _front_provider()(self, *args, **kwargs).X
+        from pymoo_hmobbpso.planners.front import pareto_front_of
+
+        return pareto_front_of(self, *args, **kwargs).X
 
     def __repr__(self) -> str:
         return (f"PathPlanning({self.scenario.name or 'scenario'!s}, n_lines={self.n_lines}, "
                 f"alpha={self.alpha}, wall_clearance={self.wall_clearance})")
-
-
-#: The function that computes a problem's front, ``f(problem, **kwargs) -> ParetoFront``.
-#: The planners layer sits above the model and registers it when it is imported
-#: (:mod:`pymoo_hmobbpso.planners.front`), so this module does not import the planners.
-FRONT_PROVIDER = None
-
-
-def _front_provider():
-    if FRONT_PROVIDER is None:
-        importlib.import_module("pymoo_hmobbpso.planners")  # registers FRONT_PROVIDER
-    return FRONT_PROVIDER

@@ -23,7 +23,6 @@ import numpy as np
 from numba import njit
 from scipy.optimize import minimize
 
-import pymoo_hmobbpso.problem as problem_module
 from pymoo_hmobbpso.geometry import path_collisions_and_clearance
 from pymoo_hmobbpso.planners.base import _check_problem, _check_resolution, _no_encoded_path
 from pymoo_hmobbpso.planners.corridors import _corridors
@@ -628,9 +627,6 @@ def pareto_front_of(problem: PathPlanning, objectives=OBJECTIVES,
         _MEMO.clear()
     _MEMO[key] = front
     return front
-
-
-problem_module.FRONT_PROVIDER = pareto_front_of  # PathPlanning.pareto_front()'s hook
 
 
 def _ship(names: list[str] | None = None, keep_existing: bool = False) -> None:
