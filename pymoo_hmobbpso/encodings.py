@@ -390,12 +390,7 @@ class RoutePlanning(PathPlanning):
 
     def waypoints(self, X: np.ndarray) -> np.ndarray:
         """Global waypoints S, p_1..p_m, T: shape (N, m+2, 2), or (m+2, 2) for a 1-D X."""
-        X = np.asarray(X, dtype=float)
-        single = X.ndim == 1
-        X2 = np.atleast_2d(X)
-        if X2.ndim != 2 or X2.shape[1] != self.n_lines:
-            raise HMOBBPSOError(f"X must have {self.n_lines} columns (one per line), "
-                                f"got shape {X.shape}")
+        X2, single = self._rows(X)
         W = np.empty((len(X2), self.n_lines + 2, 2))
         W[:, 0] = self.scenario.start
         W[:, -1] = self.scenario.target

@@ -96,14 +96,18 @@ class PathPlanning(Problem):
         d = np.asarray(P, dtype=float) - self.scenario.start
         return np.stack([d @ self.u, d @ self.normal], axis=-1)
 
-    def waypoints(self, X: np.ndarray) -> np.ndarray:
-        """Global waypoints S, p_1..p_m, T: shape (N, m+2, 2), or (m+2, 2) for a 1-D X."""
+    def _rows(self, X: np.ndarray) -> tuple[np.ndarray, bool]:
+        """``X`` as rows (N, m) and whether it was one 1-D vector; an error for another width."""
         X = np.asarray(X, dtype=float)
-        single = X.ndim == 1
         X2 = np.atleast_2d(X)
         if X2.ndim != 2 or X2.shape[1] != self.n_lines:
             raise HMOBBPSOError(f"X must have {self.n_lines} columns (one per line), "
                                 f"got shape {X.shape}")
+        return X2, X.ndim == 1
+
+    def waypoints(self, X: np.ndarray) -> np.ndarray:
+        """Global waypoints S, p_1..p_m, T: shape (N, m+2, 2), or (m+2, 2) for a 1-D X."""
+        X2, single = self._rows(X)
         Y = np.zeros((X2.shape[0], self.n_lines + 2))
         Y[:, 1:-1] = X2
         W = self.to_global(np.broadcast_to(self.all_x, Y.shape), Y)

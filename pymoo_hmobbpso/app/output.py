@@ -166,32 +166,40 @@ def _save(fig: Any, path: Path, dpi: int = 130) -> Path:
 def _write_outputs(problem: Any, X: np.ndarray, F: np.ndarray, out: Path, title: str,
                    settings: dict[str, Any], references: dict[str, Any] | None = None,
                    ) -> list[Path]:
+    """paths.png, front.png, front.json and front.geojson of a front of decision vectors."""
+    from pymoo_hmobbpso.plotting import plot_paths, plot_reference_paths
+
+    def draw_map(ax: Any) -> None:
+        plot_paths(problem, X, F, color_by="length", ax=ax,
+                   title=f"{title}: {_plural(len(X), 'collision-free path')}")
+        if references:
+            plot_reference_paths(problem, ax=ax, paths=references)
+
+    props = {"scenario": problem.scenario.name, "algorithm": settings.get("algorithm")}
+    return _write_front_files(out, title, F, draw_map,
+                              front_json(problem, X, F, settings, references),
+                              front_geojson(problem, X, F, props))
+
+
+def _write_front_files(out: Path, title: str, F: np.ndarray, draw_map: Any,
+                       doc: dict[str, Any], geo: dict[str, Any]) -> list[Path]:
+    """The four output files of a front: the map drawn by ``draw_map(ax)``, the 3-D front,
+    and the two JSON documents; returns the paths written."""
     from matplotlib.figure import Figure
 
-    from pymoo_hmobbpso.plotting import plot_front, plot_paths, plot_reference_paths
+    from pymoo_hmobbpso.plotting import plot_front
 
-    written = []
     fig = Figure(figsize=(7.5, 6.5))
-    ax = fig.add_subplot()
-    plot_paths(problem, X, F, color_by="length", ax=ax,
-               title=f"{title}: {_plural(len(X), 'collision-free path')}")
-    if references:
-        plot_reference_paths(problem, ax=ax, paths=references)
-    written.append(out / "paths.png")
-    _save(fig, written[-1])
-
+    draw_map(fig.add_subplot())
+    written = [_save(fig, out / "paths.png")]
     fig = Figure(figsize=(7.5, 6.5))
     ax = fig.add_subplot(projection="3d")
     plot_front(F, ax=ax, title=f"{title}: Pareto front")
     ax.set_box_aspect(None, zoom=0.88)
-    written.append(out / "front.png")
-    _save(fig, written[-1])
-
-    written.append(out / "front.json")
-    _write_json(written[-1], front_json(problem, X, F, settings, references))
-    props = {"scenario": problem.scenario.name, "algorithm": settings.get("algorithm")}
-    written.append(out / "front.geojson")
-    _write_json(written[-1], front_geojson(problem, X, F, props))
+    written.append(_save(fig, out / "front.png"))
+    for name, data in (("front.json", doc), ("front.geojson", geo)):
+        _write_json(out / name, data)
+        written.append(out / name)
     return written
 
 
@@ -261,27 +269,11 @@ def _write_path_outputs(scenario: Any, paths: list[np.ndarray], F: np.ndarray,
                         clearance: np.ndarray, out: Path, title: str,
                         settings: dict[str, Any]) -> list[Path]:
     """:func:`_write_outputs` for polylines: paths.png, front.png, front.json, front.geojson."""
-    from matplotlib.figure import Figure
+    def draw_map(ax: Any) -> None:
+        draw_paths(ax, scenario, paths, F,
+                   title=f"{title}: {_plural(len(paths), 'collision-free path')}")
 
-    from pymoo_hmobbpso.plotting import plot_front
-
-    written = []
-    fig = Figure(figsize=(7.5, 6.5))
-    draw_paths(fig.add_subplot(), scenario, paths, F,
-               title=f"{title}: {_plural(len(paths), 'collision-free path')}")
-    written.append(out / "paths.png")
-    _save(fig, written[-1])
-
-    fig = Figure(figsize=(7.5, 6.5))
-    ax = fig.add_subplot(projection="3d")
-    plot_front(F, ax=ax, title=f"{title}: Pareto front")
-    ax.set_box_aspect(None, zoom=0.88)
-    written.append(out / "front.png")
-    _save(fig, written[-1])
-
-    written.append(out / "front.json")
-    _write_json(written[-1], paths_json(scenario, paths, F, clearance, settings))
     props = {"scenario": scenario.name, "algorithm": settings.get("algorithm")}
-    written.append(out / "front.geojson")
-    _write_json(written[-1], paths_geojson(paths, F, clearance, props))
-    return written
+    return _write_front_files(out, title, F, draw_map,
+                              paths_json(scenario, paths, F, clearance, settings),
+                              paths_geojson(paths, F, clearance, props))

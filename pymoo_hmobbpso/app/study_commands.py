@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
-from collections.abc import Sequence
 from typing import Any
 
 from pymoo_hmobbpso.errors import ScenarioError, StudyError
@@ -126,15 +125,3 @@ def _cmd_report(args: argparse.Namespace) -> int:
         return _error("report", f"{exc.filename or ''}: {exc.strerror or exc}".lstrip(": "))
     print(f"report: {path}", file=sys.stderr)
     return 0
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m pymoo_hmobbpso.study {study,report} ...`` (the same as ``hmobbpso``)."""
-    parser = argparse.ArgumentParser(prog="hmobbpso")
-    add_commands(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    return args.func(args)
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
