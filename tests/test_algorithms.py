@@ -239,7 +239,13 @@ def test_default_leaders_come_from_the_feasible_archive():
 def test_runs_on_more_constraints_and_objectives(name):
     problem = get_problem(name)
     res = run(MOLTPSO, problem, n_gen=10)
-    assert res.F.shape[1] == problem.n_obj and len(res.F) > 0
+    F = np.atleast_2d(res.F)
+    assert F.shape[1] == problem.n_obj and len(F) > 0
+    # what is reported is feasible by the problem's own constraints, and non-dominated
+    G = problem.evaluate(np.atleast_2d(res.X), return_values_of=["G"])
+    assert G is None or np.all(np.atleast_2d(G) <= 0)
+    dominated = [(np.all(F <= f, axis=1) & np.any(F < f, axis=1)).any() for f in F]
+    assert not any(dominated)
 
 
 @pytest.mark.parametrize("cls", [HMOBBPSO, MOCPSO])
@@ -265,8 +271,9 @@ def test_verbose_table_columns(capsys):
 
 # ---------------------------------------------------------------------- built-in maps
 
-scenario_mod = pytest.importorskip("pymoo_hmobbpso.scenario")
-problem_mod = pytest.importorskip("pymoo_hmobbpso.problem")
+import pymoo_hmobbpso.problem as problem_mod  # noqa: E402 - the package's own: never skipped
+import pymoo_hmobbpso.scenario as scenario_mod  # noqa: E402
+
 MAPS = scenario_mod.Scenario.builtin_names()
 
 
@@ -308,8 +315,8 @@ def test_baselines_run_on_a_map_with_every_variant(cls):
     for variant in VARIANTS:
         res = run(cls, problem, n_gen=15, variant=variant)
         assert res.algorithm.evaluator.n_eval >= 15 * 50
-        if res.X is not None:
-            assert collision_free(problem, res.X)
+        assert res.X is not None, (cls.__name__, variant)  # seed 1 finds a path with each
+        assert collision_free(problem, res.X) and np.all(res.G <= 0)
 
 
 def test_any_pymoo_survival_can_be_the_feasible_archive():
