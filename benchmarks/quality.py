@@ -94,6 +94,14 @@ def _nsga2(planner: bool = False) -> Callable[[], Algorithm]:
     return make
 
 
+def _hmobbpso2(planner: bool = False) -> Callable[[], Algorithm]:
+    def make() -> Algorithm:
+        from pymoo_hmobbpso.swarm import HMOBBPSO2
+
+        return HMOBBPSO2(pop_size=POP, sampling="planner") if planner else HMOBBPSO2(pop_size=POP)
+    return make
+
+
 def _pymoo_pso(name: str) -> Callable[[], Algorithm]:
     def make() -> Algorithm:
         if name == "MOPSO_CD":
@@ -119,6 +127,8 @@ ALGORITHMS: dict[str, Callable[[], Algorithm]] = {
     "HMOBBPSO rand/1 + planner, archive 50": _swarm("HMOBBPSO", "rand/1", planner=True,
                                                     archive_size=50),
     "NSGA-II + planner": _nsga2(planner=True),
+    "HMOBBPSO2": _hmobbpso2(),
+    "HMOBBPSO2 + planner": _hmobbpso2(planner=True),
 }
 
 

@@ -132,7 +132,7 @@ def _demo_compare(scenario: Scenario, n_gen: int, seed: int, out: Path) -> None:
     from matplotlib.figure import Figure
 
     from pymoo_hmobbpso.app.output import draw_paths
-    from pymoo_hmobbpso.indicators import normalised_hv
+    from pymoo_hmobbpso.indicators import front_quality
     from pymoo_hmobbpso.planners import shortest_encoded_path, shortest_path
     from pymoo_hmobbpso.planning import plan
     from pymoo_hmobbpso.postprocess import path_objectives
@@ -144,33 +144,18 @@ def _demo_compare(scenario: Scenario, n_gen: int, seed: int, out: Path) -> None:
     encoded = shortest_encoded_path(problem).length
     fronts = {"HMOBBPSO (paper)": (paper.F, list(problem.waypoints(paper.X))),
               f"plan() ({best.algorithm} + refine_front)": (best.F, best.paths)}
-    from pymoo.core.problem import Problem
-
-    note = "reference front: not available (PathPlanning has no pareto_front() yet)"
-    if type(problem).pareto_front is not Problem.pareto_front:  # pymoo's own returns None
-        R = problem.pareto_front()
-        R = None if R is None else np.atleast_2d(np.asarray(R, dtype=float))
-        if R is not None and R.ndim == 2 and R.shape[1] == 3 and len(R):
-            fronts["reference (problem.pareto_front())"] = (R, None)
-            note = ""
-    has_ref = len(fronts) == 3
-    if has_ref:
-        union = np.vstack([f for f, _ in fronts.values()])
-        ideal, nadir = union.min(axis=0), union.max(axis=0)
-        hv_ref = normalised_hv(fronts["reference (problem.pareto_front())"][0], ideal, nadir)
+    R = np.atleast_2d(problem.pareto_front())  # the exact front of the 8-line encoding
+    fronts["reference (problem.pareto_front())"] = (R, None)
     print(f"\nhow far from the limits on {scenario.name or 'the scenario'} (true shortest path "
-          f"{true:.4f}, optimum of the 8-line encoding {encoded:.4f}):")
-    head = f"{'front':<44} {'paths':>5} {'best length':>11} {'vs true':>9} {'vs encoded':>10}"
-    print(head + (f" {'HV ratio':>8}" if has_ref else ""))
+          f"{true:.4f}, optimum of the 8-line encoding {encoded:.4f}; HV ratio and IGD+ "
+          f"against the encoding's exact front):")
+    print(f"{'front':<44} {'paths':>5} {'best length':>11} {'vs true':>9} {'vs encoded':>10} "
+          f"{'HV ratio':>8} {'IGD+':>7}")
     for name, (F, _) in fronts.items():
         b = float(F[:, 0].min())
-        row = (f"{name:<44} {len(F):>5} {b:>11.4f} {100 * (b / true - 1):>8.4f}% "
-               f"{100 * (b / encoded - 1):>9.4f}%")
-        if has_ref:
-            row += f" {normalised_hv(F, ideal, nadir) / hv_ref:>8.3f}"
-        print(row)
-    if note:
-        print(note)
+        q = front_quality(F, R)
+        print(f"{name:<44} {len(F):>5} {b:>11.4f} {100 * (b / true - 1):>8.4f}% "
+              f"{100 * (b / encoded - 1):>9.4f}% {q['hv_ratio']:>8.3f} {q['igd_plus']:>7.4f}")
 
     fig = Figure(figsize=(18, 5.4))
     axes = fig.subplots(1, 3)
