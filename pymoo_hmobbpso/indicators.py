@@ -19,6 +19,8 @@ from numpy.typing import ArrayLike
 from pymoo.core.indicator import Indicator
 from scipy.spatial import cKDTree
 
+from pymoo_hmobbpso.errors import HMOBBPSOError
+
 __all__ = ["Spacing", "Coverage", "weakly_dominated", "normalised_hv"]
 
 
@@ -28,11 +30,11 @@ def _as_front(F: ArrayLike, what: str, n_obj: int | None = None) -> np.ndarray:
     if A.ndim == 1:
         A = A.reshape(0, n_obj or 0) if A.size == 0 else A[None, :]
     if A.ndim != 2:
-        raise ValueError(f"{what} must be a 2-D array (n_points, n_obj), got shape {A.shape}")
+        raise HMOBBPSOError(f"{what} must be a 2-D array (n_points, n_obj), got shape {A.shape}")
     if A.shape[0] and not np.all(np.isfinite(A)):
-        raise ValueError(f"{what} contains NaN or infinite objective values")
+        raise HMOBBPSOError(f"{what} contains NaN or infinite objective values")
     if n_obj is not None and A.shape[0] and A.shape[1] != n_obj:
-        raise ValueError(f"{what} has {A.shape[1]} objectives, expected {n_obj}")
+        raise HMOBBPSOError(f"{what} has {A.shape[1]} objectives, expected {n_obj}")
     return A
 
 
@@ -61,7 +63,7 @@ class Spacing(Indicator):
     def __init__(self, zero_to_one: bool = False, ideal: ArrayLike | None = None,
                  nadir: ArrayLike | None = None) -> None:
         if zero_to_one and (ideal is None or nadir is None):
-            raise ValueError("Spacing(zero_to_one=True) needs both ideal and nadir")
+            raise HMOBBPSOError("Spacing(zero_to_one=True) needs both ideal and nadir")
         ideal = None if ideal is None else np.asarray(ideal, dtype=float)
         nadir = None if nadir is None else np.asarray(nadir, dtype=float)
         super().__init__(zero_to_one=zero_to_one, ideal=ideal, nadir=nadir)
@@ -88,7 +90,7 @@ def weakly_dominated(A: ArrayLike, B: ArrayLike) -> np.ndarray:
     if A.shape[0] == 0 or B.shape[0] == 0:
         return np.zeros(B.shape[0], dtype=bool)
     if A.shape[1] != B.shape[1]:
-        raise ValueError(f"A has {A.shape[1]} objectives but B has {B.shape[1]}")
+        raise HMOBBPSOError(f"A has {A.shape[1]} objectives but B has {B.shape[1]}")
     out = np.empty(B.shape[0], dtype=bool)
     step = max(1, 2**22 // max(1, A.size))  # bound the (|A|, step, n_obj) temporary
     for k in range(0, B.shape[0], step):
@@ -114,7 +116,7 @@ class Coverage(Indicator):
         super().__init__()
         B = _as_front(B, "B")
         if B.shape[0] == 0:
-            raise ValueError("Coverage(B): B is empty, so C(A, B) = 0/0 is undefined")
+            raise HMOBBPSOError("Coverage(B): B is empty, so C(A, B) = 0/0 is undefined")
         self.B = B
         self.default_if_empty = 0.0
 
@@ -145,9 +147,9 @@ def normalised_hv(F: ArrayLike, ideal: ArrayLike, nadir: ArrayLike, ref: float =
     lo = _as_front(ideal, "ideal")
     hi = _as_front(nadir, "nadir", n_obj=lo.shape[1])
     if lo.shape[0] != 1 or hi.shape[0] != 1:
-        raise ValueError("ideal and nadir must each be one objective vector")
+        raise HMOBBPSOError("ideal and nadir must each be one objective vector")
     if np.any(hi < lo):
-        raise ValueError("nadir must be >= ideal in every objective")
+        raise HMOBBPSOError("nadir must be >= ideal in every objective")
     A = _as_front(F, "F", n_obj=lo.shape[1])
     if A.shape[0] == 0:
         return 0.0
@@ -170,7 +172,7 @@ def reference_normalisation(reference: ArrayLike) -> tuple[np.ndarray, np.ndarra
     """(ideal, nadir) of a reference front; an objective with nadir == ideal gets nadir + 1."""
     R = _as_front(reference, "reference")
     if R.shape[0] == 0:
-        raise ValueError("the reference front is empty")
+        raise HMOBBPSOError("the reference front is empty")
     ideal, nadir = R.min(axis=0), R.max(axis=0)
     return ideal, np.where(nadir > ideal, nadir, ideal + 1.0)
 

@@ -14,6 +14,7 @@ from pymoo.indicators.igd_plus import IGDPlus
 from pymoo.optimize import minimize
 
 from pymoo_hmobbpso import HMOBBPSO
+from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.indicators import additive_epsilon, front_quality
 from pymoo_hmobbpso.planners import (
     FRONT_RESOLUTION,
@@ -169,7 +170,7 @@ def test_bad_arguments():
         pareto_front_of(problem, ("smoothness", "safety"))
     with pytest.raises(ValueError, match="resolution"):
         pareto_front_of(problem, resolution=1)
-    with pytest.raises(TypeError):
+    with pytest.raises(HMOBBPSOError):
         pareto_front_of("paper-exp1")
 
 

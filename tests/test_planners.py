@@ -13,6 +13,7 @@ from pymoo.operators.sampling.rnd import FloatRandomSampling
 from pymoo.optimize import minimize
 from shapely.geometry import LineString, box
 
+from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.geometry import TOUCH_TOL
 from pymoo_hmobbpso.planners import (
     NoPathError,
@@ -235,7 +236,7 @@ def test_no_path_raises_a_clear_value_error():
 
 
 def test_bad_arguments():
-    with pytest.raises(TypeError):
+    with pytest.raises(HMOBBPSOError):
         shortest_encoded_path(small_map())
     with pytest.raises(ValueError, match="resolution"):
         shortest_encoded_path(PathPlanning(small_map()), resolution=1)

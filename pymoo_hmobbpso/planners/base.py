@@ -6,9 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pymoo_hmobbpso.errors import (
-    NoPathError,
-)
+from pymoo_hmobbpso.errors import HMOBBPSOError, NoPathError
 from pymoo_hmobbpso.problem import PathPlanning
 
 #: Default number K of grid values per line for the DP (the result is refined past the grid).
@@ -71,14 +69,14 @@ def _verified(problem: PathPlanning, y: np.ndarray, grid_value: float, K: int) -
 
 def _check_problem(problem: object) -> PathPlanning:
     if not isinstance(problem, PathPlanning):
-        raise TypeError(f"problem must be a PathPlanning, got {type(problem).__name__}")
+        raise HMOBBPSOError(f"problem must be a PathPlanning, got {type(problem).__name__}")
     return problem
 
 
 def _check_resolution(resolution: int) -> int:
     if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) \
             or resolution < 2:
-        raise ValueError(f"resolution must be an integer >= 2, got {resolution!r}")
+        raise HMOBBPSOError(f"resolution must be an integer >= 2, got {resolution!r}")
     return int(resolution)
 
 

@@ -23,6 +23,7 @@ import numpy as np
 from numba import njit
 from scipy.optimize import minimize
 
+from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.geometry import path_collisions_and_clearance
 from pymoo_hmobbpso.planners.base import _check_problem, _check_resolution, _no_encoded_path
 from pymoo_hmobbpso.planners.corridors import _corridors
@@ -369,7 +370,7 @@ def _check_objectives(objectives) -> tuple[str, ...]:
     obj = tuple(objectives)
     if "length" not in obj or len(obj) < 2 or len(set(obj)) != len(obj) \
             or any(o not in _OBJ_INDEX for o in obj):
-        raise ValueError("objectives must be ('length', 'smoothness', 'safety') or "
+        raise HMOBBPSOError("objectives must be ('length', 'smoothness', 'safety') or "
                          "('length', 'safety') or ('length', 'smoothness'), in any order, "
                          f"got {objectives!r}")
     return tuple(sorted(obj, key=_OBJ_INDEX.__getitem__))
@@ -605,7 +606,7 @@ def pareto_front_of(problem: PathPlanning, objectives=OBJECTIVES,
     K = _check_resolution(resolution)
     band = int(band)
     if band < 0:
-        raise ValueError(f"band must be an integer >= 0, got {band!r}")
+        raise HMOBBPSOError(f"band must be an integer >= 0, got {band!r}")
     extra = None
     if refine and len(objectives) == 2:
         extra = pareto_front_of(problem, OBJECTIVES, K, refine=True, cache=cache, band=band)

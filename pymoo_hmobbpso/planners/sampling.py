@@ -8,6 +8,7 @@ import numpy as np
 from pymoo.core.sampling import Sampling
 from pymoo.operators.sampling.rnd import FloatRandomSampling
 
+from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.planners.base import (
     DEFAULT_RESOLUTION,
     NoPathError,
@@ -47,7 +48,7 @@ class PlannerSampling(Sampling):
         if isinstance(n_seeds, bool) or not isinstance(n_seeds, (int, float, np.number)) \
                 or not np.isfinite(n_seeds) or n_seeds < 0 \
                 or (isinstance(n_seeds, (float, np.floating)) and n_seeds > 1):
-            raise ValueError(
+            raise HMOBBPSOError(
                 f"n_seeds must be a count >= 0 or a fraction in [0, 1], got {n_seeds!r}")
         self.n_seeds = n_seeds
         self.resolution = _check_resolution(resolution)
@@ -111,5 +112,5 @@ def resolve_sampling(value: object = None) -> Sampling:
         return PlannerSampling()
     if isinstance(value, Sampling):
         return value
-    raise ValueError(
+    raise HMOBBPSOError(
         f"sampling must be 'random', 'planner' or a pymoo Sampling instance, got {value!r}")

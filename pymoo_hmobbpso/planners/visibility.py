@@ -8,6 +8,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from shapely.geometry import Polygon
 
+from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.geometry import path_collisions_and_clearance
 from pymoo_hmobbpso.planners.base import NoPathError, PlannedPath
 from pymoo_hmobbpso.problem import PathPlanning
@@ -57,7 +58,7 @@ def shortest_path(scenario: Scenario) -> PlannedPath:
     if isinstance(scenario, PathPlanning):
         scenario = scenario.scenario
     if not isinstance(scenario, Scenario):
-        raise TypeError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+        raise HMOBBPSOError(f"scenario must be a Scenario, got {type(scenario).__name__}")
     union = shapely.union_all(scenario.effective_polygons)
     polys = [g for g in shapely.get_parts(union) if isinstance(g, Polygon) and not g.is_empty]
     C, Cp, Cn = _corner_nodes(polys, scenario.bounds)

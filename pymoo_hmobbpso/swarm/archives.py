@@ -29,6 +29,7 @@ import numpy as np
 from pymoo.core.population import Population
 from pymoo.core.survival import Survival
 
+from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.swarm.domination import (
     crowding_distance,
     non_dominated,
@@ -73,7 +74,7 @@ def binary_tournament(
     crowding = np.asarray(crowding, dtype=float)
     n = len(crowding)
     if n == 0:
-        raise ValueError("binary_tournament needs a non-empty archive")
+        raise HMOBBPSOError("binary_tournament needs a non-empty archive")
     if n == 1:
         return np.zeros(n_select, dtype=int)
     a = random_state.integers(n, size=n_select)

@@ -201,7 +201,7 @@ class MultiObjectiveSwarm(Algorithm):
         if infeasible_survival is None:
             infeasible_survival = InfeasibleArchive()
         if not isinstance(update, PositionUpdate):
-            raise ValueError(f"update must be a PositionUpdate; got {update!r}")
+            raise HMOBBPSOError(f"update must be a PositionUpdate; got {update!r}")
         self.update = update
         self.pop_size = check_int(pop_size, "pop_size", 1)
         self.archive_size = check_int(archive_size, "archive_size", 1)
@@ -214,9 +214,9 @@ class MultiObjectiveSwarm(Algorithm):
             ("infeasible_survival", infeasible_survival),
         ):
             if not isinstance(survival, Survival):
-                raise ValueError(f"{name} must be a pymoo Survival; got {survival!r}")
+                raise HMOBBPSOError(f"{name} must be a pymoo Survival; got {survival!r}")
         if not isinstance(sampling, Sampling):
-            raise ValueError(f"sampling must be a pymoo Sampling; got {sampling!r}")
+            raise HMOBBPSOError(f"sampling must be a pymoo Sampling; got {sampling!r}")
         self.variant = variant
         self.F = F
         self.repair = None if variant is None else DERepair(variant=variant, F=F)
@@ -255,7 +255,7 @@ class MultiObjectiveSwarm(Algorithm):
     def _setup(self, problem: Any, **kwargs: Any) -> None:
         xl, xu = problem.bounds()
         if xl is None or xu is None or not (np.all(np.isfinite(xl)) and np.all(np.isfinite(xu))):
-            raise ValueError(
+            raise HMOBBPSOError(
                 f"{type(self).__name__} needs a problem with finite bounds xl and xu "
                 "(particles are kept inside the box)"
             )
@@ -266,7 +266,7 @@ class MultiObjectiveSwarm(Algorithm):
             if not n >= 1:  # NaN too
                 raise HMOBBPSOError(f"the run length ({kind!r}, {n!r}) must be at least 1")
         if self.update.needs_run_length and not self._lengths:
-            raise ValueError(
+            raise HMOBBPSOError(
                 f"{type(self).__name__}'s coefficient schedule needs the run length: pass a "
                 "termination such as ('n_gen', 200) or ('n_eval', 10000) "
                 f"(got {type(self.termination).__name__})"

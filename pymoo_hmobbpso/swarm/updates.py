@@ -22,6 +22,8 @@ from numbers import Real
 
 import numpy as np
 
+from pymoo_hmobbpso.errors import HMOBBPSOError
+
 __all__ = [
     "PositionUpdate",
     "BareBonesUpdate",
@@ -87,7 +89,7 @@ class BareBonesUpdate(PositionUpdate):
 
     def __init__(self, p_gauss: float = 0.5) -> None:
         if not isinstance(p_gauss, Real) or not 0.0 <= p_gauss <= 1.0:
-            raise ValueError(f"p_gauss must be a probability in [0, 1]; got {p_gauss!r}")
+            raise HMOBBPSOError(f"p_gauss must be a probability in [0, 1]; got {p_gauss!r}")
         self.p_gauss = float(p_gauss)
 
     def do(self, X, V, P, G, xl, xu, progress, random_state):  # noqa: D102
@@ -118,11 +120,11 @@ class VelocityUpdate(PositionUpdate):
             if (pair and len(value) != 2) or not all(
                 isinstance(p, Real) and not isinstance(p, bool) and np.isfinite(p) for p in parts
             ):
-                raise ValueError(
+                raise HMOBBPSOError(
                     f"{name} must be a finite number or a (start, end) pair; got {value!r}"
                 )
         if not isinstance(velocity_clamp, Real) or not velocity_clamp > 0:
-            raise ValueError(
+            raise HMOBBPSOError(
                 f"velocity_clamp must be > 0 (a share of xu - xl); got {velocity_clamp!r}"
             )
         self.w, self.c1, self.c2 = w, c1, c2
