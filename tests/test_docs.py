@@ -79,6 +79,7 @@ API_MODULES = [
     "pymoo_hmobbpso",
     "pymoo_hmobbpso.scenario",
     "pymoo_hmobbpso.problem",
+    "pymoo_hmobbpso.model",
     "pymoo_hmobbpso.swarm.algorithms",
     "pymoo_hmobbpso.registry",
     "pymoo_hmobbpso.indicators",

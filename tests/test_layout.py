@@ -61,29 +61,8 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return cycles
 
 
-#: Deferred (function-level) imports that close a loop, each with its reason. Everything
-#: else must form a graph without cycles, lazy imports included.
-DEFERRED = {
-    ("pymoo_hmobbpso.problem", "pymoo_hmobbpso.planners.front"):
-        "pymoo's Problem._calc_pareto_front hook: the problem hands out its own exact front",
-}
-
-
-def _module_level_imports(path: Path) -> set[str]:
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    return {node.module for node in tree.body
-            if isinstance(node, ast.ImportFrom) and node.module and
-            node.module.startswith("pymoo_hmobbpso")}
-
-
 def test_no_import_cycle_between_modules():
-    graph = _graph()
-    for src, dst in DEFERRED:
-        assert dst in graph[src], f"{src} no longer imports {dst}: drop it from DEFERRED"
-        path = PACKAGE.parent / (src.replace(".", "/") + ".py")
-        assert dst not in _module_level_imports(path), f"{src} -> {dst} must stay deferred"
-        graph[src] = graph[src] - {dst}
-    assert not _cycles(graph)
+    assert not _cycles(_graph())
 
 
 def test_the_checker_sees_a_cycle(tmp_path, monkeypatch):

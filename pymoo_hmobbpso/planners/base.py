@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pymoo_hmobbpso.errors import HMOBBPSOError, NoPathError
-from pymoo_hmobbpso.problem import PathPlanning
+from pymoo_hmobbpso.model import PathModel
 
 #: Default number K of grid values per line for the DP (the result is refined past the grid).
 DEFAULT_RESOLUTION = 400
@@ -55,7 +55,7 @@ class PlannedPath:
 
 
 
-def _verified(problem: PathPlanning, y: np.ndarray, grid_value: float, K: int) -> PlannedPath:
+def _verified(problem: PathModel, y: np.ndarray, grid_value: float, K: int) -> PlannedPath:
     cv, d = problem.collisions_and_clearance(y[None, :])
     out = problem.evaluate(y[None, :], return_as_dictionary=True)
     # the evaluator's own verdict too: the path is feasible for every algorithm using it
@@ -67,8 +67,8 @@ def _verified(problem: PathPlanning, y: np.ndarray, grid_value: float, K: int) -
                        F=F)
 
 
-def _check_problem(problem: object) -> PathPlanning:
-    if not isinstance(problem, PathPlanning):
+def _check_problem(problem: object) -> PathModel:
+    if not isinstance(problem, PathModel):
         raise HMOBBPSOError(f"problem must be a PathPlanning, got {type(problem).__name__}")
     return problem
 
@@ -80,7 +80,7 @@ def _check_resolution(resolution: int) -> int:
     return int(resolution)
 
 
-def _no_encoded_path(problem: PathPlanning, K: int) -> NoPathError:
+def _no_encoded_path(problem: PathModel, K: int) -> NoPathError:
     name = problem.scenario.name or "the scenario"
     return NoPathError(
         f"no collision-free path of the encoding ({problem.n_lines} lines, {K} values per "

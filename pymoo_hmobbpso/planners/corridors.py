@@ -6,7 +6,7 @@ import weakref
 
 import numpy as np
 
-from pymoo_hmobbpso.problem import PathPlanning
+from pymoo_hmobbpso.model import PathModel
 
 
 class _Corridors:
@@ -20,7 +20,7 @@ class _Corridors:
     stage by stage; checkpoints of a group are contiguous.
     """
 
-    def __init__(self, problem: PathPlanning) -> None:
+    def __init__(self, problem: PathModel) -> None:
         parts = problem.scenario.parts
         xs = problem.all_x
         local = [problem.to_local(parts.verts[p, : parts.n_verts[p]])
@@ -134,7 +134,7 @@ def _sections(E0: np.ndarray, E1: np.ndarray, t: np.ndarray) -> tuple[np.ndarray
 _CORRIDORS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def _corridors(problem: PathPlanning) -> _Corridors:
+def _corridors(problem: PathModel) -> _Corridors:
     try:
         return _CORRIDORS[problem]
     except (KeyError, TypeError):

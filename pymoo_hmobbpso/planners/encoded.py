@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pymoo_hmobbpso.model import PathModel
 from pymoo_hmobbpso.planners.base import (
     DEFAULT_RESOLUTION,
     PlannedPath,
@@ -29,7 +30,6 @@ from pymoo_hmobbpso.planners.refine import (
     _refine_shortest,
     _shorten_keeping_clearance,
 )
-from pymoo_hmobbpso.problem import PathPlanning
 
 
 @dataclass(frozen=True)
@@ -38,14 +38,14 @@ class _UniformGrid:
     :func:`tradeoff_encoded_paths`): the checked problem, K, its uniform lattice, the
     feasibility mask and the segment clearances of every stage."""
 
-    problem: PathPlanning
+    problem: PathModel
     K: int
     lattice: _Lattice
     feasible: list[np.ndarray]
     clearance: list[np.ndarray]
 
     @classmethod
-    def of(cls, problem: PathPlanning, resolution: int) -> _UniformGrid:
+    def of(cls, problem: PathModel, resolution: int) -> _UniformGrid:
         problem = _check_problem(problem)
         K = _check_resolution(resolution)
         L = _Lattice.uniform(problem, K)
@@ -53,7 +53,7 @@ class _UniformGrid:
         return cls(problem, K, L, ok, L.clearances(ok))
 
 
-def shortest_encoded_path(problem: PathPlanning, resolution: int = DEFAULT_RESOLUTION,
+def shortest_encoded_path(problem: PathModel, resolution: int = DEFAULT_RESOLUTION,
                           refine: bool = True, max_classes: int = 8,
                           window: float = 0.02) -> PlannedPath:
     """The shortest collision-free path the encoding can express.
@@ -106,7 +106,7 @@ def shortest_encoded_path(problem: PathPlanning, resolution: int = DEFAULT_RESOL
 
 
 
-def safest_encoded_path(problem: PathPlanning, resolution: int = 120, refine: bool = True,
+def safest_encoded_path(problem: PathModel, resolution: int = 120, refine: bool = True,
                         max_classes: int = 4, refine_points: int = 11,
                         tol: float = 1e-3) -> PlannedPath:
     """The encoded path with the largest minimum clearance (best safety degree).
@@ -164,7 +164,7 @@ def safest_encoded_path(problem: PathPlanning, resolution: int = 120, refine: bo
     return _verified(problem, y[1:-1], grid_c, K)
 
 
-def tradeoff_encoded_paths(problem: PathPlanning, n: int = 8,
+def tradeoff_encoded_paths(problem: PathModel, n: int = 8,
                            resolution: int = 120) -> list[PlannedPath]:
     """Grid paths along the length-clearance trade-off, from the shortest to the safest.
 

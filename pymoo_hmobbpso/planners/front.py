@@ -25,6 +25,7 @@ from scipy.optimize import minimize
 
 from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.geometry import path_collisions_and_clearance
+from pymoo_hmobbpso.model import OBJECTIVES, PathModel
 from pymoo_hmobbpso.planners.base import _check_problem, _check_resolution, _no_encoded_path
 from pymoo_hmobbpso.planners.corridors import _corridors
 from pymoo_hmobbpso.planners.lattice import _Lattice
@@ -33,7 +34,6 @@ from pymoo_hmobbpso.planners.refine import (
     _encoded_length,
     _encoded_length_grad,
 )
-from pymoo_hmobbpso.problem import OBJECTIVES, PathPlanning
 
 __all__ = ["FRONT_RESOLUTION", "ParetoFront", "front_cache_dir", "pareto_front_of"]
 
@@ -245,7 +245,7 @@ def _stage_tables(L: _Lattice) -> _StageTables:
     return _StageTables(L, heading, length, feasible, clearance, sizes)
 
 
-def _lattice_candidates(problem: PathPlanning, L: _Lattice, objectives: tuple[str, ...]):
+def _lattice_candidates(problem: PathModel, L: _Lattice, objectives: tuple[str, ...]):
     """Decision vectors of every path the lattice sweep finds (a superset of its front)."""
     T = _stage_tables(L)
     idx, *_ = _sweep(T.heading, T.length, T.feasible, T.clearance, T.sizes,
@@ -301,14 +301,14 @@ def _last_call(fn):
 _MODELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def _full_model(problem: PathPlanning) -> _ClearanceModel:
+def _full_model(problem: PathModel) -> _ClearanceModel:
     """Every clearance piece of the problem, built once per problem."""
     if problem not in _MODELS:
         _MODELS[problem] = _ClearanceModel(problem, reach=np.inf)
     return _MODELS[problem]
 
 
-def _refine_point(problem: PathPlanning, y: np.ndarray, F3: np.ndarray, d: float,
+def _refine_point(problem: PathModel, y: np.ndarray, F3: np.ndarray, d: float,
                   objectives: tuple[str, ...]) -> np.ndarray | None:
     """The shortest path of y's homotopy class that keeps its largest turn and clearance.
 
@@ -387,12 +387,12 @@ def _non_dominated(F: np.ndarray) -> np.ndarray:
     return first[keep]
 
 
-def _evaluate(problem: PathPlanning, X: np.ndarray):
+def _evaluate(problem: PathModel, X: np.ndarray):
     out = problem.evaluate(X, return_as_dictionary=True)
     return out["F"], out["G"][:, 0] <= 0
 
 
-def _banded_lattice(problem: PathPlanning, K: int, band: int) -> _Lattice:
+def _banded_lattice(problem: PathModel, K: int, band: int) -> _Lattice:
     """The uniform lattice plus a fine band around the refined shortest encoded path.
 
     A corridor narrower than the lattice spacing h holds no uniform lattice value, so its
@@ -418,7 +418,7 @@ def _banded_lattice(problem: PathPlanning, K: int, band: int) -> _Lattice:
     return _Lattice(problem, Y)
 
 
-def _refined(problem: PathPlanning, X: np.ndarray, F: np.ndarray,
+def _refined(problem: PathModel, X: np.ndarray, F: np.ndarray,
              objectives: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
     """The lattice front and its refinements, every one verified (a superset of the result).
 
@@ -464,7 +464,7 @@ def _refined(problem: PathPlanning, X: np.ndarray, F: np.ndarray,
     return np.vstack([X, Xr[take]]), np.vstack([F, Fr[take]])
 
 
-def _compute(problem: PathPlanning, objectives: tuple[str, ...], K: int,
+def _compute(problem: PathModel, objectives: tuple[str, ...], K: int,
              refine: bool, extra: ParetoFront | None = None, band: int = 0) -> ParetoFront:
     """The front; ``extra`` (the refined three-objective front, for a two-objective one) adds
     candidates: refinement works per homotopy class, so a point refined under both
@@ -514,7 +514,7 @@ def front_cache_dir() -> Path | None:
     return folder
 
 
-def _cache_key(problem: PathPlanning, objectives: tuple[str, ...], K: int,
+def _cache_key(problem: PathModel, objectives: tuple[str, ...], K: int,
                refine: bool, band: int = 0) -> str:
     from pymoo_hmobbpso import __version__
 
@@ -530,7 +530,7 @@ def _cache_key(problem: PathPlanning, objectives: tuple[str, ...], K: int,
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def _load(path: Path, problem: PathPlanning, objectives: tuple[str, ...],
+def _load(path: Path, problem: PathModel, objectives: tuple[str, ...],
           source: str) -> ParetoFront | None:
     """A stored front, re-evaluated: None unless every point is collision-free and
     evaluates to its stored F (to 1e-9 relative, for another CPU's last bits); the F
@@ -569,7 +569,7 @@ def _save(path: Path, front: ParetoFront) -> None:
             pass
 
 
-def pareto_front_of(problem: PathPlanning, objectives=OBJECTIVES,
+def pareto_front_of(problem: PathModel, objectives=OBJECTIVES,
                     resolution: int = FRONT_RESOLUTION, refine: bool = True,
                     cache: bool = True, band: int = 0) -> ParetoFront:
     """The Pareto front of the encoding of ``problem``, with its decision vectors.
@@ -643,7 +643,7 @@ def _ship(names: list[str] | None = None, keep_existing: bool = False) -> None:
     SHIPPED_DIR.mkdir(exist_ok=True)
     index = {}
     for name in names or Scenario.builtin_names():
-        problem = PathPlanning(Scenario.builtin(name))
+        problem = PathModel(Scenario.builtin(name))
         three = None
         for objectives in (OBJECTIVES, ("length", "safety"), ("length", "smoothness")):
             key = _cache_key(problem, objectives, FRONT_RESOLUTION, True)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from pymoo_hmobbpso.geometry import path_collisions_and_clearance
+from pymoo_hmobbpso.model import PathModel
 from pymoo_hmobbpso.planners.corridors import _corridors
-from pymoo_hmobbpso.problem import PathPlanning
 
 
 class _Lattice:
@@ -15,7 +15,7 @@ class _Lattice:
     Level 0 is S and level m+1 is T (one value, y' = 0). Stage s joins level s to s+1.
     """
 
-    def __init__(self, problem: PathPlanning, Y: list[np.ndarray]) -> None:
+    def __init__(self, problem: PathModel, Y: list[np.ndarray]) -> None:
         self.problem = problem
         self.Y = Y  # m + 2 arrays of y'
         self.x = problem.all_x
@@ -24,7 +24,7 @@ class _Lattice:
         self.cor = _corridors(problem)
 
     @classmethod
-    def uniform(cls, problem: PathPlanning, K: int) -> _Lattice:
+    def uniform(cls, problem: PathModel, K: int) -> _Lattice:
         """K evenly spaced values on each line, both ends of its range included."""
         Y = [np.zeros(1)]
         Y += [np.linspace(lo, hi, K) for lo, hi in zip(problem.xl, problem.xu, strict=True)]
@@ -68,7 +68,7 @@ class _Lattice:
         return out
 
 
-def _segment_hits(problem: PathPlanning, y_full: np.ndarray) -> np.ndarray:
+def _segment_hits(problem: PathModel, y_full: np.ndarray) -> np.ndarray:
     """Kernel check of each segment of one path: (m + 1,) bool, True where it collides."""
     W = problem.waypoints(y_full[1:-1])
     cv, _ = path_collisions_and_clearance(np.stack([W[:-1], W[1:]], axis=1),
@@ -168,7 +168,7 @@ def _lexi_bottleneck(L: _Lattice, C: list[np.ndarray], ok: list[np.ndarray] | No
     return c, _y_of(L, _path_through(pred_node, succ_node, L.n_stages, 0))
 
 
-def _window_lattice(problem: PathPlanning, y: np.ndarray, w: np.ndarray, n: int) -> _Lattice:
+def _window_lattice(problem: PathModel, y: np.ndarray, w: np.ndarray, n: int) -> _Lattice:
     Y = [np.zeros(1)]
     for i in range(problem.n_lines):
         v = y[i + 1] + np.linspace(-w[i], w[i], n)

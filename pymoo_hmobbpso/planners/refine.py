@@ -7,9 +7,9 @@ import copy
 import numpy as np
 from scipy.optimize import minimize
 
+from pymoo_hmobbpso.model import PathModel
 from pymoo_hmobbpso.planners.corridors import _Corridors, _corridors
 from pymoo_hmobbpso.planners.lattice import _lexi_bottleneck, _window_lattice
-from pymoo_hmobbpso.problem import PathPlanning
 
 
 def _encoded_length(y: np.ndarray, dx: np.ndarray) -> float:
@@ -25,7 +25,7 @@ def _encoded_length_grad(y: np.ndarray, dx: np.ndarray) -> np.ndarray:
     return r[:-1] - r[1:]
 
 
-def _refine_shortest(problem: PathPlanning, cor: _Corridors, y0: np.ndarray,
+def _refine_shortest(problem: PathModel, cor: _Corridors, y0: np.ndarray,
                      sides: np.ndarray) -> np.ndarray | None:
     """Minimum length in the homotopy class ``sides`` (a convex program), verified.
 
@@ -55,7 +55,7 @@ def _refine_shortest(problem: PathPlanning, cor: _Corridors, y0: np.ndarray,
 
 
 
-def _refine_safest(problem: PathPlanning, y: np.ndarray, c: float, w: np.ndarray,
+def _refine_safest(problem: PathModel, y: np.ndarray, c: float, w: np.ndarray,
                    points: int, stop: float) -> tuple[float, np.ndarray]:
     """Bottleneck DP on local grids around y; the window halves whenever it brings no gain.
 
@@ -99,7 +99,7 @@ class _ClearanceModel:
     model: callers re-check every result with the kernel).
     """
 
-    def __init__(self, problem: PathPlanning, reach: float,
+    def __init__(self, problem: PathModel, reach: float,
                  y_ref: np.ndarray | None = None) -> None:
         parts = problem.scenario.parts
         self.x = problem.all_x
@@ -188,7 +188,7 @@ class _ClearanceModel:
         return g, J
 
 
-def _fixed_wall_distance(problem: PathPlanning) -> float:
+def _fixed_wall_distance(problem: PathModel) -> float:
     """Wall clearance of S and T (they cannot move); inf when walls do not count."""
     if not problem.wall_clearance:
         return np.inf
@@ -197,7 +197,7 @@ def _fixed_wall_distance(problem: PathPlanning) -> float:
                      for P in (problem.scenario.start, problem.scenario.target)))
 
 
-def _polish_safest(problem: PathPlanning, y_full: np.ndarray, c: float) -> tuple[float, np.ndarray]:
+def _polish_safest(problem: PathModel, y_full: np.ndarray, c: float) -> tuple[float, np.ndarray]:
     """Maximise the minimum clearance from a near-optimal path: SLSQP on (y', t).
 
     The path keeps its homotopy class (the linear side constraints of _Corridors); every
@@ -231,7 +231,7 @@ def _polish_safest(problem: PathPlanning, y_full: np.ndarray, c: float) -> tuple
     return c, y_full
 
 
-def _shorten_keeping_clearance(problem: PathPlanning, y_full: np.ndarray,
+def _shorten_keeping_clearance(problem: PathModel, y_full: np.ndarray,
                                c: float) -> np.ndarray:
     """The shortest path of y_full's homotopy class whose clearance stays >= c (SLSQP).
 

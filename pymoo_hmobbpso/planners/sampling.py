@@ -9,6 +9,7 @@ from pymoo.core.sampling import Sampling
 from pymoo.operators.sampling.rnd import FloatRandomSampling
 
 from pymoo_hmobbpso.errors import HMOBBPSOError
+from pymoo_hmobbpso.model import PathModel
 from pymoo_hmobbpso.planners.base import (
     DEFAULT_RESOLUTION,
     NoPathError,
@@ -21,7 +22,6 @@ from pymoo_hmobbpso.planners.encoded import (
     shortest_encoded_path,
     tradeoff_encoded_paths,
 )
-from pymoo_hmobbpso.problem import PathPlanning
 
 _SEED_CACHE: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
 
@@ -59,7 +59,7 @@ class PlannerSampling(Sampling):
             return min(n_samples, int(round(self.n_seeds * n_samples)))
         return min(n_samples, int(self.n_seeds))
 
-    def seeds(self, problem: PathPlanning, n: int) -> np.ndarray:
+    def seeds(self, problem: PathModel, n: int) -> np.ndarray:
         """Up to n planner rows: shortest, safest, then trade-off paths. Shape (<= n, m)."""
         problem = _check_problem(problem)
         key = (repr(problem.scenario.to_dict()), problem.n_lines, problem.wall_clearance,

@@ -10,8 +10,8 @@ from shapely.geometry import Polygon
 
 from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.geometry import path_collisions_and_clearance
+from pymoo_hmobbpso.model import PathModel
 from pymoo_hmobbpso.planners.base import NoPathError, PlannedPath
-from pymoo_hmobbpso.problem import PathPlanning
 from pymoo_hmobbpso.scenario import Scenario
 
 
@@ -55,7 +55,7 @@ def shortest_path(scenario: Scenario) -> PlannedPath:
 
     Raises :class:`NoPathError` when start and target are not connected.
     """
-    if isinstance(scenario, PathPlanning):
+    if isinstance(scenario, PathModel):
         scenario = scenario.scenario
     if not isinstance(scenario, Scenario):
         raise HMOBBPSOError(f"scenario must be a Scenario, got {type(scenario).__name__}")
