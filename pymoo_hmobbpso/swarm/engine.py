@@ -66,6 +66,19 @@ def _caller_stacklevel() -> int:
     return level
 
 
+def warn_no_feasible(algorithm: Any, infeasible_cv: np.ndarray) -> None:
+    """The :class:`NoFeasibleSolutionWarning` at the end of a run without a feasible solution,
+    naming the least constraint degree found (pointing at the user's ``minimize`` line)."""
+    least = float(infeasible_cv.min()) if len(infeasible_cv) else float("nan")
+    warnings.warn(
+        f"{type(algorithm).__name__}: no collision-free (feasible) solution was found; the "
+        f"least infeasible solution has constraint degree {least:g} "
+        "(see res.algorithm.infeasible_archive)",
+        NoFeasibleSolutionWarning,
+        stacklevel=_caller_stacklevel(),
+    )
+
+
 def run_length(termination: Termination | None) -> list[tuple[str, float]]:
     """The known lengths of a termination: ``[("n_gen", N)]``, ``[("n_eval", N)]``, both, or [].
 
@@ -306,15 +319,7 @@ class MultiObjectiveSwarm(Algorithm):
 
     def _finalize(self) -> None:
         if len(self._feasible) == 0:
-            cv = self._infeasible.cv
-            least = float(cv.min()) if len(cv) else float("nan")
-            warnings.warn(
-                f"{type(self).__name__}: no collision-free (feasible) solution was found; the "
-                f"least infeasible solution has constraint degree {least:g} "
-                "(see res.algorithm.infeasible_archive)",
-                NoFeasibleSolutionWarning,
-                stacklevel=_caller_stacklevel(),
-            )
+            warn_no_feasible(self, self._infeasible.cv)
 
     # ------------------------------------------------------------------ the paper's steps
 

@@ -31,7 +31,6 @@ are added to ``evaluator.n_eval``; constraint degrees follow pymoo's default rul
 from __future__ import annotations
 
 import sys
-import warnings
 from typing import Any
 
 import numpy as np
@@ -45,7 +44,7 @@ from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.swarm.archives import archive_selection, binary_tournament
 from pymoo_hmobbpso.swarm.display import SwarmOutput
 from pymoo_hmobbpso.swarm.domination import constrained_relation
-from pymoo_hmobbpso.swarm.engine import NoFeasibleSolutionWarning, _caller_stacklevel, run_length
+from pymoo_hmobbpso.swarm.engine import run_length, warn_no_feasible
 from pymoo_hmobbpso.swarm.pathmoves import (
     PathSampling,
     path_moves,
@@ -432,15 +431,7 @@ class HMOBBPSO2(Algorithm):
 
     def _finalize(self) -> None:
         if len(self._feasible) == 0:
-            cv = self._infeasible.cv
-            least = float(cv.min()) if len(cv) else float("nan")
-            warnings.warn(
-                f"HMOBBPSO2: no collision-free (feasible) solution was found; the least "
-                f"infeasible solution has constraint degree {least:g} "
-                "(see res.algorithm.infeasible_archive)",
-                NoFeasibleSolutionWarning,
-                stacklevel=_caller_stacklevel(),
-            )
+            warn_no_feasible(self, self._infeasible.cv)
 
     # ------------------------------------------------------------------ steps
     def _evaluate(self, X: np.ndarray, kind: str) -> _Set:
