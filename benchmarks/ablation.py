@@ -18,14 +18,20 @@ import json
 import sys
 import time
 import warnings
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 from scipy.stats import ranksums
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from benchmarks.reference import MAPS, Reference, encoded_optimum, feasible_front, length_gap
+from benchmarks.reference import (
+    MAPS,
+    Reference,
+    encoded_optimum,
+    feasible_front,
+    length_gap,
+    run_logged,
+)
 
 #: row name -> (label, HMOBBPSO2 keyword arguments, or None for the paper's class)
 PAPER = dict(archive_size=10, leader="crowding", mutation_rate=0.0, local_moves=0,
@@ -218,13 +224,7 @@ def main():
         runs = [r for r in runs if r["map"] in args.maps and r["row"] in args.rows
                 and args.seed_start <= r["seed"] < args.seed_start + args.seeds]
     else:
-        runs = []
-        with ProcessPoolExecutor(max(args.jobs, 1)) as ex:
-            for r in ex.map(run_one, tasks, chunksize=2):
-                runs.append(r)
-                if args.log:
-                    with args.log.open("a") as f:
-                        f.write(json.dumps(r) + "\n")
+        runs = run_logged(run_one, tasks, args.jobs, args.log)
     table = summarise(runs, args.maps, args.rows)
     print_table(table)
     print(f"\n{len(runs)} runs in {time.perf_counter() - t0:.0f} s; reference: "

@@ -29,7 +29,6 @@ import json
 import sys
 import time
 import warnings
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +42,7 @@ from benchmarks.reference import (  # noqa: E402
     length_gap,
     pareto,
     planner_points,
+    run_logged,
 )
 
 PYMOO_PROBLEMS = ("zdt1", "zdt2", "zdt3", "zdt6", "mw1", "mw2", "mw3", "mw4", "mw6", "mw8",
@@ -285,13 +285,7 @@ def main():
         runs = [r for r in runs if r["kind"] == args.part and r["name"] in names
                 and r["seed"] < args.seed_start + args.seeds]
     else:
-        runs = []
-        with ProcessPoolExecutor(max(args.jobs, 1)) as ex:
-            for r in ex.map(run_one, tasks, chunksize=2):
-                runs.append(r)
-                if args.log:
-                    with args.log.open("a") as f:
-                        f.write(json.dumps(r) + "\n")
+        runs = run_logged(run_one, tasks, args.jobs, args.log)
     if args.part == "pymoo":
         rows = summarise_pymoo(runs)
         print_pymoo(rows)

@@ -162,3 +162,18 @@ def build(maps=MAPS, seeds=(1, 2), n_eval=30000) -> None:
 
 if __name__ == "__main__":
     build(maps=tuple(sys.argv[1:]) or MAPS)
+
+
+def run_logged(run_one, tasks, jobs: int, log: Path | None) -> list[dict]:
+    """``run_one`` over ``tasks`` in ``jobs`` processes; each finished run is appended to the
+    JSON-lines ``log`` at once (when given), so a stopped benchmark keeps what it finished."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    runs = []
+    with ProcessPoolExecutor(max(jobs, 1)) as ex:
+        for r in ex.map(run_one, tasks, chunksize=2):
+            runs.append(r)
+            if log:
+                with log.open("a") as f:
+                    f.write(json.dumps(r) + "\n")
+    return runs
