@@ -440,6 +440,19 @@ def _point_segment_sq(px, py, ax, ay, bx, by):  # pragma: no cover - compiled
     return ex * ex + ey * ey
 
 
+@cached_njit(nogil=True, inline="always")
+def _crosses(ax, ay, bx, by, sx, sy, px, py, qx, qy):  # pragma: no cover - compiled
+    """Do segments ab (direction s = b - a) and pq cross properly (each strictly separates
+    the other's ends)?"""
+    o1 = sx * (py - ay) - sy * (px - ax)
+    o2 = sx * (qy - ay) - sy * (qx - ax)
+    ex = qx - px
+    ey = qy - py
+    o3 = ex * (ay - py) - ey * (ax - px)
+    o4 = ex * (by - py) - ey * (bx - px)
+    return o1 * o2 < 0.0 and o3 * o4 < 0.0
+
+
 @cached_njit(nogil=True)
 def _segment_polygon_distance(ax, ay, bx, by, verts, s0, n, stop):  # pragma: no cover
     """Exact distance from segment ab to the closed convex CCW polygon verts[s0:s0+n].
@@ -468,14 +481,7 @@ def _segment_polygon_distance(ax, ay, bx, by, verts, s0, n, stop):  # pragma: no
         py = verts[s0 + j, 1]
         qx = verts[s0 + k, 0]
         qy = verts[s0 + k, 1]
-        # proper crossing of ab with edge pq
-        o1 = sx * (py - ay) - sy * (px - ax)
-        o2 = sx * (qy - ay) - sy * (qx - ax)
-        ex = qx - px
-        ey = qy - py
-        o3 = ex * (ay - py) - ey * (ax - px)
-        o4 = ex * (by - py) - ey * (bx - px)
-        if o1 * o2 < 0.0 and o3 * o4 < 0.0:
+        if _crosses(ax, ay, bx, by, sx, sy, px, py, qx, qy):
             return 0.0
         d = _point_segment_sq(ax, ay, px, py, qx, qy)
         if d < best:
@@ -504,13 +510,7 @@ def _segment_polygon_distance_xfirst(ax, ay, bx, by, verts, s0, n, stop):  # pra
         py = verts[s0 + j, 1]
         qx = verts[s0 + k, 0]
         qy = verts[s0 + k, 1]
-        o1 = sx * (py - ay) - sy * (px - ax)
-        o2 = sx * (qy - ay) - sy * (qx - ax)
-        ex = qx - px
-        ey = qy - py
-        o3 = ex * (ay - py) - ey * (ax - px)
-        o4 = ex * (by - py) - ey * (bx - px)
-        if o1 * o2 < 0.0 and o3 * o4 < 0.0:
+        if _crosses(ax, ay, bx, by, sx, sy, px, py, qx, qy):
             return 0.0
     return _segment_polygon_distance(ax, ay, bx, by, verts, s0, n, stop)
 
