@@ -9,6 +9,7 @@ ratios against the previous row's on the same map.
 
     python benchmarks/ablation.py --seeds 30 --jobs 2 --json benchmarks/results/ablation.json
     python benchmarks/ablation.py --seeds 5 --maps cluttered --rows paper a100 uniform
+    python benchmarks/ablation.py --seeds 10 --maps design --rows nrep smoothclear
 """
 
 from __future__ import annotations
@@ -30,8 +31,11 @@ from benchmarks.reference import (
     encoded_optimum,
     feasible_front,
     length_gap,
+    map_problem,
+    planner_reference,
     run_logged,
 )
+from pymoo_hmobbpso.swarm.pathmoves import PathSampling  # noqa: E402
 
 #: row name -> (label, HMOBBPSO2 keyword arguments, or None for the paper's class)
 PAPER = dict(archive_size=10, leader="crowding", mutation_rate=0.0, local_moves=0,
@@ -70,6 +74,27 @@ ROWS: dict[str, tuple[str, dict | None]] = {
     "init10mixa200": ("initial 10 N, mixed, archive 200", {"init_samples": 10.0,
                                                           "archive_size": 200,
                                                           "local_source": "mixed"}),
+    "detour10": ("+ detours (0.1 of path moves)", {"detour": 0.1}),
+    "detour30": ("+ detours (0.3 of path moves)", {"detour": 0.3}),
+    "smooth": ("+ ease the sharpest turn (0.2 of path moves)", {"smooth_moves": 0.2}),
+    "clear": ("+ toward interval centres (0.2 of path moves)", {"clear_moves": 0.2}),
+    "smoothclear": ("+ both (0.2 each)", {"smooth_moves": 0.2, "clear_moves": 0.2}),
+    "scdetour": ("+ both and detours (0.1)", {"smooth_moves": 0.2, "clear_moves": 0.2,
+                                               "detour": 0.1}),
+    "sc4": ("+ both (0.2 each), 0.4 N path moves", {"smooth_moves": 0.2, "clear_moves": 0.2,
+                                                    "local_moves": 0.4}),
+    "snap50": ("+ half the initial paths snapped off obstacles",
+               {"sampling": PathSampling(snap=0.5)}),
+    "scsnap": ("+ both moves and half the initial paths snapped",
+               {"smooth_moves": 0.2, "clear_moves": 0.2, "sampling": PathSampling(snap=0.5)}),
+    "cls30": ("+ 0.3 of path moves from each route class's shortest", {"class_moves": 0.3}),
+    "cls50": ("+ 0.5 of path moves from each route class's shortest", {"class_moves": 0.5}),
+    "sccls30": ("+ turn/clearance moves and 0.3 class moves",
+                {"smooth_moves": 0.2, "clear_moves": 0.2, "class_moves": 0.3}),
+    "sccls4": ("+ turn/clearance moves, 0.3 class moves, 0.4 N path moves",
+               {"smooth_moves": 0.2, "clear_moves": 0.2, "class_moves": 0.3,
+                "local_moves": 0.4}),
+    "init20": ("initial samples 20 N", {"init_samples": 20.0}),
     "a50": ("HMOBBPSO2, archive 50", {"archive_size": 50}),
     "moves10": ("HMOBBPSO2, 0.1 N path moves", {"local_moves": 0.1}),
     "moves40": ("HMOBBPSO2, 0.4 N path moves", {"local_moves": 0.4}),
@@ -94,11 +119,8 @@ def make(row: str):
 def run_one(task):
     from pymoo.optimize import minimize
 
-    from pymoo_hmobbpso.problem import PathPlanning
-    from pymoo_hmobbpso.scenario import Scenario
-
     name, row, seed, n_eval = task
-    problem = PathPlanning(Scenario.builtin(name))
+    problem = map_problem(name)
     t = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -148,10 +170,14 @@ def repair_stats(name: str, seed: int, n_eval: int = 10000) -> dict:
 
 
 def summarise(runs, maps, rows):
-    refs = {m: Reference(m) for m in maps}
+    from pymoo_hmobbpso.planners import shortest_encoded_path
+
+    problems = {m: map_problem(m) for m in maps}
+    refs = {m: Reference(m) if m in MAPS else planner_reference(m, problems[m]) for m in maps}
     for r in runs:
         refs[r["map"]].add(np.asarray(r["F"]).reshape(-1, 3))
-    opt = {m: encoded_optimum(m) for m in maps}
+    opt = {m: encoded_optimum(m) if m in MAPS else shortest_encoded_path(problems[m]).length
+           for m in maps}
     table = []
     for m in maps:
         prev = None
@@ -202,6 +228,10 @@ def main():
     ap.add_argument("--repair-stats", action="store_true",
                     help="only count what the paper's DE repair does, per map")
     args = ap.parse_args()
+    if args.maps == ["design"]:  # the generated maps the path mechanisms may be tuned on
+        from benchmarks.mapgen import names
+
+        args.maps = names("design")
     if args.repair_stats:
         print("| map | mutants | feasible mutants | mutants with lower cv | first generation it "
               "acts | generations |")

@@ -11,14 +11,16 @@ Parts (``--part``):
   then united with every front measured here), best-length gap to the encoded optimum,
   collision-free runs, wall time per run, and for HMOBBPSO2 the wall time over the time
   spent inside the problem's evaluations (the compiled kernel);
-- ``heldout``: the same unseeded comparison on the generated family of
-  ``benchmarks/mapgen.py`` (maps never used while designing);
+- ``heldout``: the same unseeded comparison on a generated family of
+  ``benchmarks/mapgen.py`` (``--family``: ``heldout``, never used while designing, the
+  default; ``design``, the maps the path mechanisms were tuned on; ``seen``, the first
+  family, whose results were seen while designing);
 - ``pymoo``: the 16 pymoo problems whose Pareto front pymoo 0.6.2 computes offline,
   median IGD of the feasible final set (a run with none counts as infinite).
 
     python benchmarks/compare.py --part maps --seeds 30 --jobs 2 \
         --log benchmarks/results/compare-maps.jsonl --json benchmarks/results/compare-maps.json
-    python benchmarks/compare.py --part heldout --seeds 10 --jobs 2
+    python benchmarks/compare.py --part heldout --family heldout --seeds 10 --jobs 2
     python benchmarks/compare.py --part pymoo --seeds 10 --jobs 2
 """
 
@@ -40,8 +42,7 @@ from benchmarks.reference import (  # noqa: E402
     Reference,
     feasible_front,
     length_gap,
-    pareto,
-    planner_points,
+    planner_reference,
     run_logged,
 )
 
@@ -94,10 +95,9 @@ def _problem(kind: str, name: str):
     from pymoo_hmobbpso.scenario import Scenario
 
     if kind == "heldout":
-        from benchmarks.mapgen import make as make_map
+        from benchmarks.mapgen import from_name
 
-        k, s = name.rsplit("-", 1)
-        return PathPlanning(make_map(k, int(s)))
+        return PathPlanning(from_name(name))
     return PathPlanning(Scenario.builtin(name))
 
 
@@ -137,20 +137,12 @@ def _p(a, b) -> float:
     return float(ranksums(a, b).pvalue)
 
 
-def _planner_reference(name, problem) -> Reference:
-    """A held-out map's provisional reference: the planners' paths (runs are added later)."""
-    ref = Reference.__new__(Reference)
-    ref.name, ref.exact = name, False
-    ref.F = pareto(planner_points(problem))
-    return ref
-
-
 def summarise_maps(runs, kind):
     names = sorted({r["name"] for r in runs}, key=lambda n: (n not in MAPS, n))
     rows = []
     for name in names:
         problem = _problem(kind, name)
-        ref = Reference(name, problem) if kind == "maps" else _planner_reference(name, problem)
+        ref = Reference(name, problem) if kind == "maps" else planner_reference(name, problem)
         these = [r for r in runs if r["name"] == name]
         for r in these:
             ref.add(np.asarray(r["F"]).reshape(-1, 3))
@@ -255,6 +247,8 @@ def main():
     ap.add_argument("--n-eval", type=int, default=10000)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--names", nargs="+")
+    ap.add_argument("--family", choices=("seen", "design", "heldout"), default="heldout",
+                    help="--part heldout: the generated family (benchmarks/mapgen.py)")
     ap.add_argument("--algos", nargs="+", choices=ALGOS_MAPS)
     ap.add_argument("--seed-start", type=int, default=1)
     ap.add_argument("--json", type=Path)
@@ -267,9 +261,9 @@ def main():
     if args.part == "maps":
         names, algos = args.names or list(MAPS) + ["walled-off"], ALGOS_MAPS
     elif args.part == "heldout":
-        from benchmarks.mapgen import KINDS
+        from benchmarks.mapgen import names as family_names
 
-        names = args.names or [f"{k}-{s}" for k in KINDS for s in (1, 2, 3)]
+        names = args.names or family_names(args.family)
         algos = ALGOS_SHORT
     else:
         names, algos = args.names or list(PYMOO_PROBLEMS), ALGOS_SHORT

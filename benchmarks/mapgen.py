@@ -1,11 +1,17 @@
-"""A family of maps HMOBBPSO2 was not designed on: random clutter, slaloms, U-traps, doors.
+"""Generated maps for HMOBBPSO2: random clutter, slaloms of walls, U-traps, narrow doors.
 
-Fixed seeds, so the family is the same on every machine: ``family()`` returns the
-scenarios (3 of each kind by default); a map on which the encoding has no collision-free
-path is re-drawn with the next seed. These maps were generated after the design was
-frozen and are used only for the held-out comparison in ``benchmarks/compare.py``.
+Fixed seeds, so every family is the same on every machine; a map on which the encoding has
+no collision-free path is re-drawn from the next sub-seed. Three families of the same
+generator kinds, with disjoint seeds (``FAMILIES``):
 
-    python benchmarks/mapgen.py out/    # writes the maps as scenario JSON files
+- ``seen``: seeds 1-3, the first "held-out" family. Its results were looked at while
+  HMOBBPSO2 was designed, so it is no longer held out; it is reported, labelled as seen.
+- ``design``: seeds 101-103, the maps the path-specific mechanisms may be tuned on
+  (``benchmarks/ablation.py --maps design``).
+- ``heldout``: seeds 201-203, run once, after the design is frozen
+  (``benchmarks/compare.py --part heldout --family heldout``); never used while designing.
+
+    python benchmarks/mapgen.py out/ [family]    # writes a family's maps as scenario JSON
 """
 
 from __future__ import annotations
@@ -94,14 +100,31 @@ def make(kind: str, seed: int) -> Scenario:
     raise RuntimeError(f"no valid {kind} map from seed {seed}")
 
 
-def family(per_kind: int = 3) -> list[Scenario]:
-    """The held-out family: ``per_kind`` maps of each kind, seeds 1..per_kind."""
-    return [make(kind, seed) for kind in KINDS for seed in range(1, per_kind + 1)]
+#: family -> seeds of each kind (disjoint between families)
+FAMILIES = {"seen": (1, 2, 3), "design": (101, 102, 103), "heldout": (201, 202, 203)}
+
+
+def names(which: str = "seen") -> list[str]:
+    """The map names of a family (``kind-seed``), in kind order."""
+    if which not in FAMILIES:
+        raise ValueError(f"family must be one of {sorted(FAMILIES)}, got {which!r}")
+    return [f"{kind}-{seed}" for kind in KINDS for seed in FAMILIES[which]]
+
+
+def from_name(name: str) -> Scenario:
+    """The map of a ``kind-seed`` name (as :func:`names` gives)."""
+    kind, seed = name.rsplit("-", 1)
+    return make(kind, int(seed))
+
+
+def family(which: str = "seen") -> list[Scenario]:
+    """The maps of a family (see ``FAMILIES``)."""
+    return [from_name(n) for n in names(which)]
 
 
 if __name__ == "__main__":
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "mapgen-out")
     out.mkdir(parents=True, exist_ok=True)
-    for sc in family():
+    for sc in family(sys.argv[2] if len(sys.argv) > 2 else "seen"):
         (out / f"{sc.name}.json").write_text(json.dumps(sc.to_dict(), indent=1))
         print(sc.name)

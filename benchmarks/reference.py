@@ -127,6 +127,23 @@ class Reference:
         return float(hv((F - ideal) / span) / hv((self.F - ideal) / span))
 
 
+def planner_reference(name: str, problem) -> Reference:
+    """A generated map's provisional reference: the planners' paths (runs are added later)."""
+    ref = Reference.__new__(Reference)
+    ref.name, ref.exact = name, False
+    ref.F = pareto(planner_points(problem))
+    return ref
+
+
+def map_problem(name: str) -> PathPlanning:
+    """A built-in map, or a generated one by its ``kind-seed`` name (``benchmarks/mapgen.py``)."""
+    if name in Scenario.builtin_names():
+        return PathPlanning(Scenario.builtin(name))
+    from benchmarks.mapgen import from_name
+
+    return PathPlanning(from_name(name))
+
+
 def length_gap(F: np.ndarray, optimum: float) -> float:
     return float("nan") if len(F) == 0 else float(F[:, 0].min() / optimum - 1.0)
 

@@ -45,8 +45,10 @@ from pymoo_hmobbpso.swarm.archives import archive_selection, binary_tournament
 from pymoo_hmobbpso.swarm.display import SwarmOutput
 from pymoo_hmobbpso.swarm.domination import constrained_relation
 from pymoo_hmobbpso.swarm.engine import run_length, warn_no_feasible
+from pymoo_hmobbpso.swarm.pathclasses import ClassBests
 from pymoo_hmobbpso.swarm.pathmoves import (
     PathSampling,
+    free_intervals,
     path_moves,
     random_paths,
     supports_path_moves,
@@ -184,6 +186,10 @@ class HMOBBPSO2(Algorithm):
         local_moves: int | float = 0.2,
         local_source: str = "archive",
         splice: float = 0.0,
+        detour: float = 0.0,
+        smooth_moves: float = 0.0,
+        clear_moves: float = 0.0,
+        class_moves: float = 0.0,
         repair: str | None = "none",
         F: float = 0.5,
         stagnation: int | None = None,
@@ -209,6 +215,10 @@ class HMOBBPSO2(Algorithm):
         self.init_samples = check_float(init_samples, "init_samples", 1.0)
         self.local_source = check_choice(local_source, "local_source", SOURCES)
         self.splice = check_probability(splice, "splice")
+        self.detour = check_probability(detour, "detour")
+        self.smooth_moves = check_probability(smooth_moves, "smooth_moves")
+        self.clear_moves = check_probability(clear_moves, "clear_moves")
+        self.class_moves = check_probability(class_moves, "class_moves")
         self.repair = check_choice("none" if repair is None else repair, "repair", REPAIRS)
         self.F = check_float(F, "F (the DE scale factor)", 0.0, 2.0, low_open=True)
         self.stagnation = None if stagnation is None else check_int(stagnation, "stagnation", 1)
@@ -308,6 +318,11 @@ class HMOBBPSO2(Algorithm):
             X = np.vstack([X, np.asarray(more.get("X"), dtype=float)])
         X = np.clip(X, self.xl, self.xu)
         swarm = self._evaluate(X, "swarm")
+        self._classes = None
+        if self.class_moves and self._paths:  # the shortest path of each route class
+            self._free = free_intervals(self.problem)
+            self._classes = ClassBests(self._free)
+            self._classes.offer(swarm.X, swarm.F[:, 0], swarm.cv)
         if len(swarm) > self.pop_size:  # the best N of the samples start the swarm
             self._update_archives(swarm)
             swarm = swarm.take(self._best_rows(swarm, self.pop_size))
@@ -376,18 +391,36 @@ class HMOBBPSO2(Algorithm):
         else:
             n_arch = n // 2 if len(self._feasible) else 0
         parts, origin = [], []
+        classes = self.__dict__.get("_classes")
+        if classes is not None:  # the last generation's positions, then moves of class bests
+            classes.offer(self._swarm.X, self._swarm.F[:, 0], self._swarm.cv)
+            n_cls = min(int(round(self.class_moves * n)), n_arch) if len(classes) else 0
+            n_arch -= n_cls
+        else:
+            n_cls = 0
+        if (self.detour or self.clear_moves) and "_free" not in self.__dict__:
+            self._free = free_intervals(self.problem)
+        extra = (self.splice, self.detour, self.__dict__.get("_free"), self.smooth_moves,
+                 self.clear_moves)
         if n_arch:
-            L, _ = path_moves(self._feasible.X, n_arch, self.xl, self.xu, rng, self.splice)
+            L, _ = path_moves(self._feasible.X, n_arch, self.xl, self.xu, rng, *extra)
+            parts.append(L)
+            origin.append(np.full(len(L), -1))
+        if n_cls:
+            L, _ = path_moves(classes.X, n_cls, self.xl, self.xu, rng, *extra)
             parts.append(L)
             origin.append(np.full(len(L), -1))
         if n - n_arch:
-            L, o = path_moves(self._pbest.X, n - n_arch, self.xl, self.xu, rng, self.splice)
+            L, o = path_moves(self._pbest.X, n - n_arch, self.xl, self.xu, rng, *extra)
             parts.append(L)
             origin.append(o)
         return np.vstack(parts), np.concatenate(origin)
 
     def _improve_personal_best(self, origin: np.ndarray, cand: _Set) -> None:
         """A move of a personal best replaces it when it dominates it (IV.B's rule)."""
+        classes = self.__dict__.get("_classes")
+        if classes is not None:
+            classes.offer(cand.X, cand.F[:, 0], cand.cv)
         origin = origin[: len(cand)]
         rows = np.flatnonzero(origin >= 0)
         if len(rows) == 0:

@@ -26,6 +26,7 @@ from numba import njit
 from pymoo.core.sampling import Sampling
 
 __all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_paths",
+           "free_intervals", "snap_to_free", "detours", "ease_sharpest_turn", "toward_centres",
            "PathSampling"]
 
 
@@ -76,6 +77,10 @@ def path_moves(
     xu: np.ndarray,
     random_state: np.random.Generator,
     splice: float = 0.0,
+    jump: float = 0.0,
+    intervals: list[np.ndarray] | None = None,
+    smooth: float = 0.0,
+    clear: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``n`` candidates from the paths ``X`` (n_a, m): (candidates (n, m), origin (n,)).
 
@@ -107,7 +112,85 @@ def path_moves(
         after = np.arange(m)[None, :] >= cut[:, None]
         joined = np.where(after, X[partner], X[origin])
         out[sp] = joined[sp]
-    return out, origin
+    if jump > 0.0 and intervals is not None:
+        jp = random_state.random(n) < jump
+        if jp.any():
+            out[jp] = detours(X[origin[jp]], intervals, random_state)
+    if smooth > 0.0:
+        sm = random_state.random(n) < smooth
+        if sm.any():
+            out[sm] = ease_sharpest_turn(X[origin[sm]], random_state)
+    if clear > 0.0 and intervals is not None:
+        cl = random_state.random(n) < clear
+        if cl.any():
+            out[cl] = toward_centres(X[origin[cl]], intervals, random_state)
+    return np.clip(out, xl, xu), origin
+
+
+def ease_sharpest_turn(X: np.ndarray, random_state: np.random.Generator) -> np.ndarray:
+    """Each path's sharpest turn (the largest change of slope dy'/dx' between consecutive
+    segments, S's heading along ST included) eased: that waypoint and, with a random
+    half-width of 0-2 lines, its neighbours move a random share toward the midpoint of
+    their neighbours. A move for the smoothness objective."""
+    Y = _padded(X)
+    n, m2 = Y.shape
+    slope = np.diff(Y, axis=1)
+    turn = np.abs(np.diff(np.pad(slope, ((0, 0), (1, 0))), axis=1))[:, :-1]  # at S, 1..m
+    turn[:, 0] = 0.0  # S does not move
+    c = np.argmax(turn, axis=1)  # waypoint 1..m with the sharpest turn
+    c = np.clip(c, 1, m2 - 2)
+    w = random_state.integers(0, 3, size=n)
+    t = 1.0 - random_state.random(n)
+    return pull(X, t, np.maximum(c - w, 1), np.minimum(c + w, m2 - 2))
+
+
+def toward_centres(X: np.ndarray, intervals: list[np.ndarray],
+                   random_state: np.random.Generator) -> np.ndarray:
+    """Each path's waypoint nearest to an obstacle along its line (nearest to an end of the
+    free interval it stands in) and, with a random half-width of 0-2 lines, its neighbours
+    move a random share toward the centres of their free intervals: a move that trades
+    length for clearance, the safety objective. Waypoints on an obstacle stay."""
+    Y = np.array(X, dtype=float)
+    n, m = Y.shape
+    centre = Y.copy()
+    room = np.full((n, m), np.inf)
+    for j, iv in enumerate(intervals):
+        if len(iv) == 0:
+            continue
+        y = Y[:, j]
+        k = np.maximum(np.searchsorted(iv[:, 0], y, side="right") - 1, 0)
+        inside = (y >= iv[k, 0]) & (y <= iv[k, 1])
+        centre[:, j] = np.where(inside, 0.5 * (iv[k, 0] + iv[k, 1]), y)
+        room[:, j] = np.where(inside, np.minimum(y - iv[k, 0], iv[k, 1] - y), np.inf)
+    c = np.argmin(room, axis=1)
+    w = random_state.integers(0, 3, size=n)
+    lines = np.arange(m)[None, :]
+    window = (lines >= (c - w)[:, None]) & (lines <= (c + w)[:, None])
+    t = (1.0 - random_state.random(n))[:, None]
+    return np.where(window, Y + t * (centre - Y), Y)
+
+
+def detours(X: np.ndarray, intervals: list[np.ndarray],
+            random_state: np.random.Generator) -> np.ndarray:
+    """Each path of ``X`` (n, m) re-routed through a random free point of one line: the
+    waypoint of a random line j moves to a point drawn uniformly in a uniformly drawn free
+    interval of that line (:func:`free_intervals`), and the waypoints strictly between i and
+    j and between j and k (random i < j < k, S = 0, T = m + 1) go on the straight segments
+    to and from it. Unlike shortcuts and pulls this can take the path to the other side of
+    an obstacle (another homotopy class) in one move."""
+    Y = _padded(X)
+    n, m2 = Y.shape
+    m = m2 - 2
+    j = random_state.integers(1, m + 1, size=n)
+    for r in range(n):
+        iv = intervals[j[r] - 1]
+        if len(iv):
+            lo, hi = iv[random_state.integers(len(iv))]
+            Y[r, j[r]] = random_state.uniform(lo, hi)
+    i = np.floor(random_state.random(n) * j).astype(np.int64)  # 0 .. j - 1
+    k = j + 1 + np.floor(random_state.random(n) * (m + 1 - j)).astype(np.int64)  # j + 1 .. m + 1
+    Y = _padded(shortcut(Y[:, 1:-1], i, j))
+    return shortcut(Y[:, 1:-1], j, k)
 
 
 @njit(cache=True, nogil=True)
@@ -151,6 +234,65 @@ def random_paths(problem, n: int, random_state: np.random.Generator,
     return np.clip(scale * Y, xl, xu)
 
 
+def free_intervals(problem) -> list[np.ndarray]:
+    """For each line of a ``PathPlanning``, its obstacle-free y' intervals: (k, 2) arrays of
+    (lo, hi), sorted, each shrunk by 1e-6 of the line's extent so no end touches an obstacle.
+
+    Read from the map's geometry (shapely), not from evaluations: where on a line a
+    waypoint may stand, not whether a path between two waypoints collides.
+    """
+    from shapely import LineString, union_all
+
+    blocked = union_all(problem.scenario.effective_polygons)
+    out = []
+    for j, x in enumerate(problem.line_x):
+        lo, hi = float(problem.xl[j]), float(problem.xu[j])
+        a, b = problem.to_global(np.array([x, x]), np.array([lo, hi]))
+        free = LineString([a, b]).difference(blocked)
+        pieces = getattr(free, "geoms", [free])
+        iv = []
+        for g in pieces:
+            if g.is_empty or g.geom_type != "LineString":
+                continue
+            y = problem.to_local(np.asarray(g.coords))[:, 1]
+            iv.append((float(y.min()), float(y.max())))
+        iv = np.array(sorted(iv)).reshape(-1, 2)
+        margin = 1e-6 * max(hi - lo, 1e-12)
+        inner = iv + [margin, -margin]
+        out.append(inner[inner[:, 1] > inner[:, 0]])
+    return out
+
+
+def snap_to_free(Y: np.ndarray, intervals: list[np.ndarray], random_state: np.random.Generator,
+                 p_near: float = 0.75) -> np.ndarray:
+    """Each waypoint of the paths ``Y`` (n, m) that stands on an obstacle moves to a free
+    interval of its line beside that obstacle: the nearer side with probability ``p_near``,
+    a random depth into the interval (the square of a uniform share of half its width).
+    Waypoints already free stay; a line with no free interval is left as it is."""
+    Y = np.array(Y, dtype=float)
+    n = len(Y)
+    for j, iv in enumerate(intervals):
+        if len(iv) == 0:
+            continue
+        y = Y[:, j]
+        k = np.searchsorted(iv[:, 0], y, side="right") - 1  # last interval starting <= y
+        inside = (k >= 0) & (y <= iv[np.maximum(k, 0), 1])
+        below = np.where(k >= 0, k, -1)  # interval under y (ends below it) when not inside
+        above = np.where(k + 1 < len(iv), k + 1, -1)
+        d_below = np.where(below >= 0, y - iv[np.maximum(below, 0), 1], np.inf)
+        d_above = np.where(above >= 0, iv[np.maximum(above, 0), 0] - y, np.inf)
+        near_is_below = d_below <= d_above
+        pick_near = random_state.random(n) < p_near
+        go_below = np.where(pick_near, near_is_below, ~near_is_below)
+        go_below = np.where(below < 0, False, np.where(above < 0, True, go_below))
+        target = np.where(go_below, below, above)
+        lo, hi = iv[target, 0], iv[target, 1]
+        depth = random_state.random(n) ** 2 * 0.5 * (hi - lo)
+        snapped = np.where(go_below, hi - depth, lo + depth)
+        Y[:, j] = np.where(inside, y, snapped)
+    return Y
+
+
 class PathSampling(Sampling):
     """Initial population of smooth random paths (:func:`random_paths`) on a ``PathPlanning``;
     uniform in the box (pymoo's ``FloatRandomSampling``) on any other problem.
@@ -158,12 +300,23 @@ class PathSampling(Sampling):
     Unlike :class:`~pymoo_hmobbpso.planners.PlannerSampling` it knows nothing of the map:
     it only prefers paths that bend smoothly between S and T to uniformly drawn waypoints,
     of which on the built-in maps fewer than 1 in 500 is collision-free (1-7 % of the
-    smooth ones are).
+    smooth ones are). With ``snap`` > 0 that share of the paths has its waypoints that
+    stand on an obstacle moved beside it (:func:`snap_to_free`, which reads the map's
+    free intervals on the lines).
     """
+
+    def __init__(self, snap: float = 0.0) -> None:
+        super().__init__()
+        self.snap = float(snap)
 
     def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
         if supports_path_moves(problem):
-            return random_paths(problem, n_samples, random_state)
+            Y = random_paths(problem, n_samples, random_state)
+            if self.snap > 0.0:
+                rows = random_state.random(n_samples) < self.snap
+                Y[rows] = np.clip(snap_to_free(Y[rows], free_intervals(problem), random_state),
+                                  problem.xl, problem.xu)
+            return Y
         from pymoo.operators.sampling.rnd import FloatRandomSampling
 
         return FloatRandomSampling()._do(problem, n_samples, random_state=random_state)

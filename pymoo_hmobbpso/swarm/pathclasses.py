@@ -1,0 +1,69 @@
+"""The shortest known collision-free path of each route class, for HMOBBPSO2's path moves.
+
+A path's **class** here is the free interval of each line it crosses (its index in
+:func:`~pymoo_hmobbpso.swarm.pathmoves.free_intervals`): two paths whose waypoints stand in
+different free intervals of a line pass an obstacle on different sides. It is a cheap
+stand-in for the homotopy class, read from the waypoints alone.
+
+The feasible archive keeps only non-dominated paths, so a path of a new class, not yet
+shortened, is dropped as soon as the archive's class is refined; a class whose shortest
+path is the global one may so never be explored. :class:`ClassBests` keeps, for up to
+``capacity`` classes, the shortest feasible path seen in it, so that part of the path moves
+can go on shortening each class's best until it is good enough for the archive.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["ClassBests", "classes_of"]
+
+
+def classes_of(X: np.ndarray, intervals: list[np.ndarray]) -> np.ndarray:
+    """Index of the free interval each waypoint of ``X`` (n, m) stands in, -1 on an
+    obstacle or a line without intervals: (n, m) integers."""
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    out = np.full(X.shape, -1, dtype=np.int64)
+    for j, iv in enumerate(intervals):
+        if len(iv) == 0:
+            continue
+        y = X[:, j]
+        k = np.searchsorted(iv[:, 0], y, side="right") - 1
+        ok = (k >= 0) & (y <= iv[np.maximum(k, 0), 1])
+        out[:, j] = np.where(ok, k, -1)
+    return out
+
+
+class ClassBests:
+    """Per class (:func:`classes_of`), the shortest collision-free path offered so far.
+
+    ``offer`` takes evaluated paths (X, their lengths, their constraint degrees) and keeps
+    the feasible ones that are the shortest of their class; beyond ``capacity`` classes the
+    class with the longest best is forgotten. ``X`` is the (k, m) array of the bests.
+    """
+
+    def __init__(self, intervals: list[np.ndarray], capacity: int = 30) -> None:
+        self.intervals = intervals
+        self.capacity = int(capacity)
+        m = len(intervals)
+        self.X = np.zeros((0, m))
+        self.length = np.zeros(0)
+        self.keys = np.zeros((0, m), dtype=np.int64)
+
+    def __len__(self) -> int:
+        return len(self.length)
+
+    def offer(self, X: np.ndarray, length: np.ndarray, cv: np.ndarray) -> None:
+        feas = np.asarray(cv) <= 0
+        if not feas.any():
+            return
+        X = np.asarray(X, dtype=float)[feas]
+        length = np.asarray(length, dtype=float)[feas]
+        keys = np.vstack([self.keys, classes_of(X, self.intervals)])
+        allX = np.vstack([self.X, X])
+        allL = np.concatenate([self.length, length])
+        order = np.argsort(allL, kind="stable")  # the shortest first, so unique keeps it
+        _, first = np.unique(keys[order], axis=0, return_index=True)
+        keep = order[np.sort(first)]
+        keep = keep[np.argsort(allL[keep], kind="stable")][: self.capacity]
+        self.X, self.length, self.keys = allX[keep], allL[keep], keys[keep]

@@ -1,0 +1,155 @@
+"""HMOBBPSO2's path-specific parts: free intervals, targeted moves, route classes, sampling."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+from pymoo.optimize import minimize
+from pymoo.problems import get_problem
+from shapely import Point
+
+from pymoo_hmobbpso import HMOBBPSO2, PathPlanning, Scenario
+from pymoo_hmobbpso.swarm.pathclasses import ClassBests, classes_of
+from pymoo_hmobbpso.swarm.pathmoves import (
+    PathSampling,
+    detours,
+    ease_sharpest_turn,
+    free_intervals,
+    path_moves,
+    random_paths,
+    snap_to_free,
+    toward_centres,
+)
+
+
+@pytest.fixture(scope="module")
+def clut():
+    return PathPlanning(Scenario.builtin("cluttered"))
+
+
+def _on_obstacle(problem, j, y):
+    p = problem.to_global(np.array(problem.line_x[j]), np.array(y))
+    return any(poly.intersects(Point(p)) for poly in problem.scenario.effective_polygons)
+
+
+def test_free_intervals_are_free_and_the_gaps_between_them_are_not(clut):
+    iv = free_intervals(clut)
+    assert len(iv) == clut.n_lines and any(len(i) > 1 for i in iv)
+    for j, I in enumerate(iv):
+        assert np.all(I[:, 0] < I[:, 1]) and np.all(np.diff(I[:, 0]) > 0)
+        assert I[0, 0] >= clut.xl[j] and I[-1, 1] <= clut.xu[j]
+        for lo, hi in I:
+            for y in np.linspace(lo, hi, 7):
+                assert not _on_obstacle(clut, j, y)
+        for (_, a), (b, _) in zip(I[:-1], I[1:]):  # between two intervals: an obstacle
+            assert _on_obstacle(clut, j, 0.5 * (a + b))
+
+
+def test_snapping_moves_only_waypoints_on_obstacles_and_puts_them_in_free_intervals(clut):
+    rng = np.random.default_rng(0)
+    iv = free_intervals(clut)
+    Y = random_paths(clut, 300, rng)
+    before = classes_of(Y, iv)
+    S = snap_to_free(Y, iv, rng)
+    after = classes_of(S, iv)
+    assert (before == -1).any() and not (after == -1).any()
+    assert np.array_equal(S[before >= 0], Y[before >= 0])
+
+
+def test_detours_put_one_waypoint_in_a_free_interval_and_straight_lines_around_it(clut):
+    rng = np.random.default_rng(1)
+    iv = free_intervals(clut)
+    X = np.zeros((200, clut.n_lines))  # the straight line S-T
+    D = detours(X, iv, rng)
+    free = classes_of(D, iv) >= 0
+    Y = np.pad(D, ((0, 0), (1, 1)))
+    for r in range(len(D)):  # 0 up to i, straight to the new waypoint j, straight to k, 0
+        kinks = np.flatnonzero(np.abs(np.diff(Y[r], 2)) > 1e-9)
+        assert len(kinks) <= 3
+        peak = int(np.argmax(np.abs(D[r])))
+        assert free[r, peak]
+
+
+def test_easing_the_sharpest_turn_shortens_and_usually_smooths(clut):
+    rng = np.random.default_rng(2)
+    X = random_paths(clut, 400, rng)
+    E = ease_sharpest_turn(X, rng)
+    assert np.all(clut.length(E) <= clut.length(X) + 1e-9)
+    assert np.mean(clut.smoothness(E) < clut.smoothness(X) - 1e-9) > 0.5
+
+
+def test_moving_toward_interval_centres_never_reduces_room_on_the_lines(clut):
+    rng = np.random.default_rng(3)
+    iv = free_intervals(clut)
+    X = random_paths(clut, 400, rng)
+    C = toward_centres(X, iv, rng)
+    k0, k1 = classes_of(X, iv), classes_of(C, iv)
+    assert np.array_equal(k0, k1)  # a waypoint stays in its interval
+    assert not np.array_equal(C, X)
+
+    def room(Z, k):
+        r = np.full(Z.shape, np.inf)
+        for j, I in enumerate(iv):
+            ok = k[:, j] >= 0
+            lo, hi = I[k[ok, j], 0], I[k[ok, j], 1]
+            r[ok, j] = np.minimum(Z[ok, j] - lo, hi - Z[ok, j])
+        return r
+
+    assert np.all(room(C, k1) >= room(X, k0) - 1e-9)
+
+
+def test_targeted_moves_are_drawn_only_when_asked_for(clut):
+    X = random_paths(clut, 20, np.random.default_rng(4))
+    iv = free_intervals(clut)
+    args = (X, 50, clut.xl, clut.xu)
+    a, _ = path_moves(*args, np.random.default_rng(5))
+    b, _ = path_moves(*args, np.random.default_rng(5), 0.0, 0.0, iv, 0.0, 0.0)
+    c, _ = path_moves(*args, np.random.default_rng(5), 0.0, 0.5, iv, 0.5, 0.5)
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+    assert np.all(c >= clut.xl) and np.all(c <= clut.xu)
+
+
+def test_class_bests_keep_the_shortest_feasible_path_of_each_class(clut):
+    iv = free_intervals(clut)
+    rng = np.random.default_rng(6)
+    X = snap_to_free(random_paths(clut, 3000, rng), iv, rng)
+    F, G = clut.evaluate(X, return_values_of=["F", "G"])
+    cb = ClassBests(iv, capacity=5)
+    cb.offer(X[:1500], F[:1500, 0], G[:1500, 0])
+    cb.offer(X[1500:], F[1500:, 0], G[1500:, 0])
+    assert 0 < len(cb) <= 5
+    keys = classes_of(X, iv)
+    feas = G[:, 0] <= 0
+    best = {}
+    for k, L in zip(map(tuple, keys[feas]), F[feas, 0]):
+        best[k] = min(best.get(k, np.inf), L)
+    assert np.allclose(np.sort(cb.length), np.sort(list(best.values()))[: len(cb)])
+    assert len({tuple(k) for k in cb.keys}) == len(cb)
+
+
+def test_path_sampling_snap_and_the_new_moves_fall_back_to_nothing_off_maps():
+    zdt = get_problem("zdt1")
+    U = PathSampling(snap=1.0).do(zdt, 30, random_state=np.random.default_rng(7)).get("X")
+    assert U.shape == (30, 30) and U.min() >= 0 and U.max() <= 1
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        kw = dict(smooth_moves=0.3, clear_moves=0.3, class_moves=0.3, detour=0.3)
+        a = minimize(zdt, HMOBBPSO2(**kw), ("n_eval", 600), seed=1)
+        b = minimize(zdt, HMOBBPSO2(), ("n_eval", 600), seed=1)
+    assert np.array_equal(a.X, b.X) and a.algorithm.counts["local"] == 0
+
+
+def test_class_moves_count_every_evaluation_and_are_reproducible(clut):
+    def run():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return minimize(clut, HMOBBPSO2(class_moves=0.5, smooth_moves=0.2,
+                                            clear_moves=0.2), ("n_eval", 1234), seed=2)
+
+    a, b = run(), run()
+    assert a.algorithm.evaluator.n_eval == 1234 == sum(a.algorithm.counts.values())
+    assert a.algorithm.counts["local"] > 0
+    assert np.array_equal(a.X, b.X)
+    assert len(a.algorithm._classes) > 0
