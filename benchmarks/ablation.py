@@ -38,9 +38,13 @@ from benchmarks.reference import (
 from pymoo_hmobbpso.swarm.pathmoves import PathSampling  # noqa: E402
 
 #: row name -> (label, HMOBBPSO2 keyword arguments, or None for the paper's class)
-PAPER = dict(archive_size=10, leader="crowding", mutation_rate=0.0, local_moves=0,
+#: HMOBBPSO2 before the route mechanisms (issue 12): what the rows relative to it start from
+PREV = dict(local_moves=0.2, smooth_moves=0.0, clear_moves=0.0, class_moves=0.0,
+            sparse_moves=False)
+PAPER = dict(PREV, archive_size=10, leader="crowding", mutation_rate=0.0, local_moves=0,
              repair="paper", sampling="random", init_samples=1.0)
-CORE = dict(sampling="random", init_samples=1.0)
+CORE = dict(PREV, sampling="random", init_samples=1.0)
+ROUTE = dict(smooth_moves=0.2, clear_moves=0.2, local_moves=0.4, class_moves=0.3)
 ROWS: dict[str, tuple[str, dict | None]] = {
     "paper": ("HMOBBPSO (paper, rand/1)", None),
     "norepair": ("HMOBBPSO, no DE repair", {"variant": None}),
@@ -51,58 +55,66 @@ ROWS: dict[str, tuple[str, dict | None]] = {
     "moves": ("+ path moves (0.2 N)", {**PAPER, "archive_size": 100, "leader": "uniform",
                                        "mutation_rate": None, "local_moves": 0.2}),
     "nrep0": ("- DE repair", dict(CORE)),
-    "paths": ("+ smooth random paths (N)", {"init_samples": 1.0}),
-    "nrep": ("+ 10 N initial samples (= HMOBBPSO2)", {}),
-    "greedy": ("+ greedy DE repair", {"repair": "greedy"}),
-    "restart": ("+ restarts (30 gens)", {"stagnation": 30}),
-    "mixed": ("path moves also from personal bests", {"local_source": "mixed"}),
-    "pbestsrc": ("path moves from personal bests", {"local_source": "pbest"}),
-    "splice": ("+ splices (0.3)", {"splice": 0.3}),
-    "mixsplice": ("mixed sources + splices", {"local_source": "mixed", "splice": 0.3}),
-    "mixgreedy": ("mixed sources + greedy repair", {"local_source": "mixed",
+    "paths": ("+ smooth random paths (N)", {**PREV, "init_samples": 1.0}),
+    "nrep": ("+ 10 N initial samples (HMOBBPSO2 before issue 12)", dict(PREV)),
+    # issue 12: the route mechanisms, one at a time from "nrep"
+    "smoothclear": ("+ ease the sharpest turn, toward interval centres (0.2 of moves each)",
+                    {**PREV, "smooth_moves": 0.2, "clear_moves": 0.2}),
+    "sc4": ("+ 0.4 N path moves (was 0.2 N)", {**PREV, **ROUTE, "class_moves": 0.0}),
+    "sc4cls": ("+ 0.3 of the path moves from each route class's shortest",
+               {**PREV, **ROUTE}),
+    "cand": ("+ move sources by crowding tournament (= HMOBBPSO2)",
+             {**PREV, **ROUTE, "sparse_moves": True}),
+    # issue 12: tried and dropped (or measured separately)
+    "smooth": ("ease the sharpest turn alone (0.2)", {**PREV, "smooth_moves": 0.2}),
+    "clear": ("toward interval centres alone (0.2)", {**PREV, "clear_moves": 0.2}),
+    "detour10": ("detours through free points (0.1 of moves)", {**PREV, "detour": 0.1}),
+    "detour30": ("detours through free points (0.3 of moves)", {**PREV, "detour": 0.3}),
+    "init20": ("initial samples 20 N", {**PREV, "init_samples": 20.0}),
+    "blend": ("HMOBBPSO2 + blends of front neighbours (0.3 of moves)",
+              {**PREV, **ROUTE, "sparse_moves": True, "blend_moves": 0.3}),
+    "candsnap": ("HMOBBPSO2 + half the initial paths snapped off obstacles",
+                 {**PREV, **ROUTE, "sparse_moves": True,
+                  "sampling": PathSampling(snap=0.5)}),
+    "prev": ("HMOBBPSO2 before issue 12 (= nrep)", dict(PREV)),
+    # before issue 12, relative to "nrep"
+    "greedy": ("+ greedy DE repair", {**PREV, "repair": "greedy"}),
+    "restart": ("+ restarts (30 gens)", {**PREV, "stagnation": 30}),
+    "mixed": ("path moves also from personal bests", {**PREV, "local_source": "mixed"}),
+    "pbestsrc": ("path moves from personal bests", {**PREV, "local_source": "pbest"}),
+    "splice": ("+ splices (0.3)", {**PREV, "splice": 0.3}),
+    "mixsplice": ("mixed sources + splices", {**PREV, "local_source": "mixed", "splice": 0.3}),
+    "mixgreedy": ("mixed sources + greedy repair", {**PREV, "local_source": "mixed",
                                                      "repair": "greedy"}),
-    "uniformsampling": ("uniform initial swarm", {"sampling": "random"}),
-    "restart20": ("+ restarts (20 gens)", {"stagnation": 20}),
-    "restart10": ("+ restarts (10 gens)", {"stagnation": 10}),
-    "init5": ("initial samples 5 N", {"init_samples": 5.0}),
-    "init10": ("initial samples 10 N", {"init_samples": 10.0}),
-    "init10mixed": ("initial 10 N, mixed move sources", {"init_samples": 10.0,
+    "uniformsampling": ("uniform initial swarm", {**PREV, "sampling": "random"}),
+    "restart20": ("+ restarts (20 gens)", {**PREV, "stagnation": 20}),
+    "restart10": ("+ restarts (10 gens)", {**PREV, "stagnation": 10}),
+    "init5": ("initial samples 5 N", {**PREV, "init_samples": 5.0}),
+    "init10": ("initial samples 10 N", {**PREV, "init_samples": 10.0}),
+    "init10mixed": ("initial 10 N, mixed move sources", {**PREV, "init_samples": 10.0,
                                                          "local_source": "mixed"}),
-    "init10greedy": ("initial 10 N, greedy repair", {"init_samples": 10.0, "repair": "greedy"}),
-    "init10r20": ("initial 10 N, restarts 20", {"init_samples": 10.0, "stagnation": 20}),
-    "init10a200": ("archive 200 instead of 100", {"init_samples": 10.0, "archive_size": 200}),
-    "init10mixa200": ("initial 10 N, mixed, archive 200", {"init_samples": 10.0,
+    "init10greedy": ("initial 10 N, greedy repair", {**PREV, "init_samples": 10.0,
+                                                      "repair": "greedy"}),
+    "init10r20": ("initial 10 N, restarts 20", {**PREV, "init_samples": 10.0,
+                                                 "stagnation": 20}),
+    "init10a200": ("archive 200 instead of 100", {**PREV, "init_samples": 10.0,
+                                                  "archive_size": 200}),
+    "init10mixa200": ("initial 10 N, mixed, archive 200", {**PREV, "init_samples": 10.0,
                                                           "archive_size": 200,
                                                           "local_source": "mixed"}),
-    "detour10": ("+ detours (0.1 of path moves)", {"detour": 0.1}),
-    "detour30": ("+ detours (0.3 of path moves)", {"detour": 0.3}),
-    "smooth": ("+ ease the sharpest turn (0.2 of path moves)", {"smooth_moves": 0.2}),
-    "clear": ("+ toward interval centres (0.2 of path moves)", {"clear_moves": 0.2}),
-    "smoothclear": ("+ both (0.2 each)", {"smooth_moves": 0.2, "clear_moves": 0.2}),
-    "scdetour": ("+ both and detours (0.1)", {"smooth_moves": 0.2, "clear_moves": 0.2,
-                                               "detour": 0.1}),
-    "sc4": ("+ both (0.2 each), 0.4 N path moves", {"smooth_moves": 0.2, "clear_moves": 0.2,
-                                                    "local_moves": 0.4}),
-    "snap50": ("+ half the initial paths snapped off obstacles",
-               {"sampling": PathSampling(snap=0.5)}),
-    "scsnap": ("+ both moves and half the initial paths snapped",
-               {"smooth_moves": 0.2, "clear_moves": 0.2, "sampling": PathSampling(snap=0.5)}),
-    "cls30": ("+ 0.3 of path moves from each route class's shortest", {"class_moves": 0.3}),
-    "cls50": ("+ 0.5 of path moves from each route class's shortest", {"class_moves": 0.5}),
-    "sccls30": ("+ turn/clearance moves and 0.3 class moves",
-                {"smooth_moves": 0.2, "clear_moves": 0.2, "class_moves": 0.3}),
-    "sccls4": ("+ turn/clearance moves, 0.3 class moves, 0.4 N path moves",
-               {"smooth_moves": 0.2, "clear_moves": 0.2, "class_moves": 0.3,
-                "local_moves": 0.4}),
-    "init20": ("initial samples 20 N", {"init_samples": 20.0}),
-    "a50": ("HMOBBPSO2, archive 50", {"archive_size": 50}),
-    "moves10": ("HMOBBPSO2, 0.1 N path moves", {"local_moves": 0.1}),
-    "moves40": ("HMOBBPSO2, 0.4 N path moves", {"local_moves": 0.4}),
+    "a50": ("HMOBBPSO2 (before issue 12), archive 50", {**PREV, "archive_size": 50}),
+    "moves10": ("HMOBBPSO2 (before issue 12), 0.1 N path moves",
+                {**PREV, "local_moves": 0.1}),
+    "moves40": ("HMOBBPSO2 (before issue 12), 0.4 N path moves",
+                {**PREV, "local_moves": 0.4}),
 }
 DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep0", "paths",
-                "nrep")
+                "nrep", "smoothclear", "sc4", "sc4cls", "cand")
 #: alternatives tried on top of HMOBBPSO2 and dropped
 DROPPED_ROWS = ("nrep", "greedy", "restart20", "mixed", "splice", "init10a200")
+#: issue 12's alternatives, tried on the built-in maps and dropped
+ROUTE_DROPPED_ROWS = ("nrep", "smooth", "clear", "detour10", "detour30", "init20", "cand",
+                      "blend", "candsnap")
 
 
 def make(row: str):

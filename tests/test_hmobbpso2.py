@@ -53,9 +53,10 @@ def test_n_eval_termination_counts_every_evaluation_exactly(exp1, n_eval):
 
 def test_n_gen_termination_also_works(exp1):
     res = minimize(exp1, HMOBBPSO2(pop_size=20, init_samples=1.0), ("n_gen", 5), seed=1)
-    # 20 initial + 4 generations of 20 particles and (once a path is feasible) 4 path moves
+    # 20 initial + 4 generations of 20 particles and (once a path is feasible) 0.4 N = 8
+    # path moves
     counts = res.algorithm.counts
-    assert counts["swarm"] == 20 + 4 * 20 and counts["local"] in (0, 4, 8, 12, 16)
+    assert counts["swarm"] == 20 + 4 * 20 and counts["local"] in (0, 8, 16, 24, 32)
     assert res.algorithm.evaluator.n_eval == sum(counts.values())
 
 

@@ -43,7 +43,7 @@ def test_free_intervals_are_free_and_the_gaps_between_them_are_not(clut):
         for lo, hi in I:
             for y in np.linspace(lo, hi, 7):
                 assert not _on_obstacle(clut, j, y)
-        for (_, a), (b, _) in zip(I[:-1], I[1:]):  # between two intervals: an obstacle
+        for (_, a), (b, _) in zip(I[:-1], I[1:], strict=True):  # between two intervals: an obstacle
             assert _on_obstacle(clut, j, 0.5 * (a + b))
 
 
@@ -123,7 +123,7 @@ def test_class_bests_keep_the_shortest_feasible_path_of_each_class(clut):
     keys = classes_of(X, iv)
     feas = G[:, 0] <= 0
     best = {}
-    for k, L in zip(map(tuple, keys[feas]), F[feas, 0]):
+    for k, L in zip(map(tuple, keys[feas]), F[feas, 0], strict=True):
         best[k] = min(best.get(k, np.inf), L)
     assert np.allclose(np.sort(cb.length), np.sort(list(best.values()))[: len(cb)])
     assert len({tuple(k) for k in cb.keys}) == len(cb)
@@ -153,3 +153,27 @@ def test_class_moves_count_every_evaluation_and_are_reproducible(clut):
     assert a.algorithm.counts["local"] > 0
     assert np.array_equal(a.X, b.X)
     assert len(a.algorithm._classes) > 0
+
+
+def test_blends_lie_between_a_member_and_its_nearest_neighbour_in_objectives():
+    from pymoo_hmobbpso.swarm.pathmoves import blends
+
+    X = np.array([[0.0, 0.0], [1.0, 1.0], [10.0, -10.0]])
+    F = np.array([[0.0, 1.0], [0.1, 0.9], [1.0, 0.0]])
+    B = blends(X, F, 200, np.random.default_rng(8))
+    # 0 and 1 are each other's nearest; 2's nearest is 1: every blend is on one of those
+    on01 = np.isclose(B[:, 0], B[:, 1]) & (B[:, 0] >= 0) & (B[:, 0] <= 1)
+    t = (B[:, 0] - 1.0) / 9.0
+    on12 = np.isclose(B[:, 1], 1.0 + t * -11.0) & (t >= 0) & (t <= 1)
+    assert np.all(on01 | on12) and on01.any() and on12.any()
+    assert blends(X[:1], F[:1], 5, np.random.default_rng(8)).shape == (0, 2)
+
+
+def test_move_counts_stay_the_same_whatever_the_sources(clut):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        a = minimize(clut, HMOBBPSO2(class_moves=0.5, blend_moves=0.3), ("n_gen", 30), seed=3)
+        b = minimize(clut, HMOBBPSO2(), ("n_gen", 30), seed=3)
+    # class moves and blends replace archive moves, they are not added to them
+    assert a.algorithm.counts["local"] == b.algorithm.counts["local"] > 0
+    assert a.algorithm.counts["swarm"] == b.algorithm.counts["swarm"]

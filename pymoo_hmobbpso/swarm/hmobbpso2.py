@@ -48,6 +48,7 @@ from pymoo_hmobbpso.swarm.engine import run_length, warn_no_feasible
 from pymoo_hmobbpso.swarm.pathclasses import ClassBests
 from pymoo_hmobbpso.swarm.pathmoves import (
     PathSampling,
+    blends,
     free_intervals,
     path_moves,
     random_paths,
@@ -155,8 +156,26 @@ class HMOBBPSO2(Algorithm):
     local_moves
         Path-aware local moves per generation on a ``PathPlanning`` (shortcuts and string
         pulling of feasible archive members, evaluated with the swarm and offered to the
-        archive): a count, or a share of ``pop_size`` when a float < 1 (default 0.2, i.e.
-        10 for N = 50). Ignored on other problems.
+        archive): a count, or a share of ``pop_size`` when a float < 1 (default 0.4, i.e.
+        20 for N = 50). Ignored on other problems.
+    local_source, splice
+        Where the path moves start (``"archive"``, ``"pbest"``, ``"mixed"``) and the share
+        of moves that splice two paths (off by default, see the ablation).
+    detour, smooth_moves, clear_moves
+        Shares of the path moves that are, instead of a shortcut or pull, a detour through
+        a random free point of one line, an easing of the path's sharpest turn, or a move of
+        the waypoints nearest to an obstacle toward the centres of their free intervals
+        (:mod:`pymoo_hmobbpso.swarm.pathmoves`); defaults 0, 0.2, 0.2.
+    class_moves
+        Share of the path moves that start from the shortest known path of a route class
+        (:mod:`pymoo_hmobbpso.swarm.pathclasses`) instead of an archive member (default 0.3).
+    blend_moves
+        Share of the path moves that are blends of an archive member and its nearest
+        neighbour in objectives (a point on the segment between them).
+    sparse_moves
+        Draw the archive members the path moves start from by a crowding tournament (the
+        extremes' infinite crowding counted as the largest finite one) instead of uniformly
+        (default True).
     repair
         ``"none"`` (default), ``"paper"`` (the paper's DE repair, rand/1) or ``"greedy"``
         (DE toward the nearest feasible member, kept only if the constraint degree falls).
@@ -183,13 +202,15 @@ class HMOBBPSO2(Algorithm):
         mutation_rate: float | None = None,
         mutation_eta: float = 20.0,
         init_samples: float = 10.0,
-        local_moves: int | float = 0.2,
+        local_moves: int | float = 0.4,
         local_source: str = "archive",
         splice: float = 0.0,
         detour: float = 0.0,
-        smooth_moves: float = 0.0,
-        clear_moves: float = 0.0,
-        class_moves: float = 0.0,
+        smooth_moves: float = 0.2,
+        clear_moves: float = 0.2,
+        class_moves: float = 0.3,
+        sparse_moves: bool = True,
+        blend_moves: float = 0.0,
         repair: str | None = "none",
         F: float = 0.5,
         stagnation: int | None = None,
@@ -219,6 +240,8 @@ class HMOBBPSO2(Algorithm):
         self.smooth_moves = check_probability(smooth_moves, "smooth_moves")
         self.clear_moves = check_probability(clear_moves, "clear_moves")
         self.class_moves = check_probability(class_moves, "class_moves")
+        self.sparse_moves = bool(sparse_moves)
+        self.blend_moves = check_probability(blend_moves, "blend_moves")
         self.repair = check_choice("none" if repair is None else repair, "repair", REPAIRS)
         self.F = check_float(F, "F (the DE scale factor)", 0.0, 2.0, low_open=True)
         self.stagnation = None if stagnation is None else check_int(stagnation, "stagnation", 1)
@@ -391,6 +414,7 @@ class HMOBBPSO2(Algorithm):
         else:
             n_arch = n // 2 if len(self._feasible) else 0
         parts, origin = [], []
+        n_pb = n - n_arch  # from personal bests; class moves and blends replace archive moves
         classes = self.__dict__.get("_classes")
         if classes is not None:  # the last generation's positions, then moves of class bests
             classes.offer(self._swarm.X, self._swarm.F[:, 0], self._swarm.cv)
@@ -398,20 +422,31 @@ class HMOBBPSO2(Algorithm):
             n_arch -= n_cls
         else:
             n_cls = 0
+        n_bl = min(int(round(self.blend_moves * n)), n_arch) if len(self._feasible) > 1 else 0
+        n_arch -= n_bl
+        if n_bl:  # between neighbouring members of the front
+            parts.append(blends(self._feasible.X, self._feasible.F, n_bl, rng))
+            origin.append(np.full(n_bl, -1))
         if (self.detour or self.clear_moves) and "_free" not in self.__dict__:
             self._free = free_intervals(self.problem)
         extra = (self.splice, self.detour, self.__dict__.get("_free"), self.smooth_moves,
                  self.clear_moves)
         if n_arch:
-            L, _ = path_moves(self._feasible.X, n_arch, self.xl, self.xu, rng, *extra)
+            A = self._feasible.X
+            if self.sparse_moves and len(A) > 1:  # members in sparse regions, by crowding
+                c = np.asarray(self._feasible.crowding, dtype=float)
+                finite = np.isfinite(c)
+                c = np.where(finite, c, c[finite].max() if finite.any() else 1.0)
+                A = A[binary_tournament(c, n_arch, rng)]
+            L, _ = path_moves(A, n_arch, self.xl, self.xu, rng, *extra)
             parts.append(L)
             origin.append(np.full(len(L), -1))
         if n_cls:
             L, _ = path_moves(classes.X, n_cls, self.xl, self.xu, rng, *extra)
             parts.append(L)
             origin.append(np.full(len(L), -1))
-        if n - n_arch:
-            L, o = path_moves(self._pbest.X, n - n_arch, self.xl, self.xu, rng, *extra)
+        if n_pb:
+            L, o = path_moves(self._pbest.X, n_pb, self.xl, self.xu, rng, *extra)
             parts.append(L)
             origin.append(o)
         return np.vstack(parts), np.concatenate(origin)

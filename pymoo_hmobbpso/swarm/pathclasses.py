@@ -50,6 +50,13 @@ class ClassBests:
         self.length = np.zeros(0)
         self.keys = np.zeros((0, m), dtype=np.int64)
 
+    def _codes(self, keys: np.ndarray) -> np.ndarray:
+        """One number per class (mixed radix over the lines; rows when it would overflow)."""
+        base = max(len(iv) for iv in self.intervals) + 2 if self.intervals else 2
+        if len(self.intervals) * np.log2(base) >= 62:
+            return np.unique(keys, axis=0, return_inverse=True)[1].ravel()
+        return (keys + 1) @ (base ** np.arange(len(self.intervals), dtype=np.int64))
+
     def __len__(self) -> int:
         return len(self.length)
 
@@ -63,7 +70,7 @@ class ClassBests:
         allX = np.vstack([self.X, X])
         allL = np.concatenate([self.length, length])
         order = np.argsort(allL, kind="stable")  # the shortest first, so unique keeps it
-        _, first = np.unique(keys[order], axis=0, return_index=True)
+        _, first = np.unique(self._codes(keys[order]), return_index=True)
         keep = order[np.sort(first)]
         keep = keep[np.argsort(allL[keep], kind="stable")][: self.capacity]
         self.X, self.length, self.keys = allX[keep], allL[keep], keys[keep]

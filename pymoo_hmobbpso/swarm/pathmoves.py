@@ -26,8 +26,8 @@ from numba import njit
 from pymoo.core.sampling import Sampling
 
 __all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_paths",
-           "free_intervals", "snap_to_free", "detours", "ease_sharpest_turn", "toward_centres",
-           "PathSampling"]
+           "free_intervals", "snap_to_free", "detours", "blends", "ease_sharpest_turn",
+           "toward_centres", "PathSampling"]
 
 
 def supports_path_moves(problem: object) -> bool:
@@ -40,7 +40,10 @@ def supports_path_moves(problem: object) -> bool:
 
 def _padded(X: np.ndarray) -> np.ndarray:
     """y' of all waypoints, S and T (0) included: (n, m + 2)."""
-    return np.pad(np.atleast_2d(np.asarray(X, dtype=float)), ((0, 0), (1, 1)))
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    Y = np.zeros((X.shape[0], X.shape[1] + 2))
+    Y[:, 1:-1] = X
+    return Y
 
 
 def shortcut(X: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -168,6 +171,27 @@ def toward_centres(X: np.ndarray, intervals: list[np.ndarray],
     window = (lines >= (c - w)[:, None]) & (lines <= (c + w)[:, None])
     t = (1.0 - random_state.random(n))[:, None]
     return np.where(window, Y + t * (centre - Y), Y)
+
+
+def blends(X: np.ndarray, F: np.ndarray, n: int,
+           random_state: np.random.Generator) -> np.ndarray:
+    """``n`` points on the segments between archive members and their nearest neighbours on
+    the front: a random member a, the member b nearest to it in objectives (normalised by the
+    archive's ranges), x = a + t (b - a) with t uniform in (0, 1). Between two neighbouring
+    members of the same route the blend is a path between them, a candidate for the gap of
+    the front that separates them."""
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    F = np.atleast_2d(np.asarray(F, dtype=float))
+    if len(X) < 2 or n <= 0:
+        return np.zeros((0, X.shape[1]))
+    span = np.ptp(F, axis=0)
+    Fn = F / np.where(span > 0, span, 1.0)
+    a = random_state.integers(len(X), size=n)
+    d = ((Fn[a, None, :] - Fn[None, :, :]) ** 2).sum(axis=2)
+    d[np.arange(n), a] = np.inf
+    b = np.argmin(d, axis=1)
+    t = random_state.random(n)[:, None]
+    return X[a] + t * (X[b] - X[a])
 
 
 def detours(X: np.ndarray, intervals: list[np.ndarray],
