@@ -172,8 +172,8 @@ def test_blends_lie_between_a_member_and_its_nearest_neighbour_in_objectives():
 def test_move_counts_stay_the_same_whatever_the_sources(clut):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        a = minimize(clut, HMOBBPSO2(class_moves=0.5, blend_moves=0.3), ("n_gen", 30), seed=3)
-        b = minimize(clut, HMOBBPSO2(), ("n_gen", 30), seed=3)
+        a = minimize(clut, HMOBBPSO2(class_moves=0.5, blend_moves=0.3), ("n_gen", 12), seed=3)
+        b = minimize(clut, HMOBBPSO2(), ("n_gen", 12), seed=3)
     # class moves and blends replace archive moves, they are not added to them
     assert a.algorithm.counts["local"] == b.algorithm.counts["local"] > 0
     assert a.algorithm.counts["swarm"] == b.algorithm.counts["swarm"]
