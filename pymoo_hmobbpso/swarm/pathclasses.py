@@ -16,22 +16,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from pymoo_hmobbpso.swarm.pathmoves import interval_index
+
 __all__ = ["ClassBests", "classes_of"]
 
 
 def classes_of(X: np.ndarray, intervals: list[np.ndarray]) -> np.ndarray:
     """Index of the free interval each waypoint of ``X`` (n, m) stands in, -1 on an
     obstacle or a line without intervals: (n, m) integers."""
-    X = np.atleast_2d(np.asarray(X, dtype=float))
-    out = np.full(X.shape, -1, dtype=np.int64)
-    for j, iv in enumerate(intervals):
-        if len(iv) == 0:
-            continue
-        y = X[:, j]
-        k = np.searchsorted(iv[:, 0], y, side="right") - 1
-        ok = (k >= 0) & (y <= iv[np.maximum(k, 0), 1])
-        out[:, j] = np.where(ok, k, -1)
-    return out
+    return interval_index(X, intervals)
 
 
 class ClassBests:

@@ -26,8 +26,8 @@ from numba import njit
 from pymoo.core.sampling import Sampling
 
 __all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_paths",
-           "free_intervals", "snap_to_free", "detours", "blends", "ease_sharpest_turn",
-           "toward_centres", "PathSampling"]
+           "free_intervals", "snap_to_free", "detours", "blends", "interval_index",
+           "ease_sharpest_turn", "toward_centres", "PathSampling"]
 
 
 def supports_path_moves(problem: object) -> bool:
@@ -147,6 +147,35 @@ def ease_sharpest_turn(X: np.ndarray, random_state: np.random.Generator) -> np.n
     return pull(X, t, np.maximum(c - w, 1), np.minimum(c + w, m2 - 2))
 
 
+def interval_index(X: np.ndarray, intervals: list[np.ndarray]) -> np.ndarray:
+    """Index of the free interval each waypoint of ``X`` (n, m) stands in, -1 on an
+    obstacle or a line without intervals: (n, m) integers."""
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    start = np.zeros(len(intervals) + 1, dtype=np.int64)
+    start[1:] = np.cumsum([len(iv) for iv in intervals])
+    packed = np.vstack([iv for iv in intervals if len(iv)] or [np.zeros((0, 2))])
+    return _interval_index(X, np.ascontiguousarray(packed[:, 0]),
+                           np.ascontiguousarray(packed[:, 1]), start)
+
+
+@njit(cache=True, nogil=True)
+def _interval_index(X, lo, hi, start):  # pragma: no cover - compiled
+    n, m = X.shape
+    out = np.full((n, m), -1, dtype=np.int64)
+    for j in range(m):
+        for r in range(n):
+            y = X[r, j]
+            k = -1
+            for q in range(start[j], start[j + 1]):  # the last interval with lo <= y
+                if lo[q] <= y:
+                    k = q
+                else:
+                    break
+            if k >= 0 and y <= hi[k]:
+                out[r, j] = k - start[j]
+    return out
+
+
 def toward_centres(X: np.ndarray, intervals: list[np.ndarray],
                    random_state: np.random.Generator) -> np.ndarray:
     """Each path's waypoint nearest to an obstacle along its line (nearest to an end of the
@@ -155,16 +184,14 @@ def toward_centres(X: np.ndarray, intervals: list[np.ndarray],
     length for clearance, the safety objective. Waypoints on an obstacle stay."""
     Y = np.array(X, dtype=float)
     n, m = Y.shape
-    centre = Y.copy()
-    room = np.full((n, m), np.inf)
-    for j, iv in enumerate(intervals):
-        if len(iv) == 0:
-            continue
-        y = Y[:, j]
-        k = np.maximum(np.searchsorted(iv[:, 0], y, side="right") - 1, 0)
-        inside = (y >= iv[k, 0]) & (y <= iv[k, 1])
-        centre[:, j] = np.where(inside, 0.5 * (iv[k, 0] + iv[k, 1]), y)
-        room[:, j] = np.where(inside, np.minimum(y - iv[k, 0], iv[k, 1] - y), np.inf)
+    k = interval_index(Y, intervals)
+    offset = np.concatenate([[0], np.cumsum([len(iv) for iv in intervals])])[:-1]
+    packed = np.vstack([iv for iv in intervals if len(iv)] or [np.zeros((1, 2))])
+    inside = k >= 0
+    q = np.where(inside, k + offset[None, :], 0)
+    lo, hi = packed[q, 0], packed[q, 1]
+    centre = np.where(inside, 0.5 * (lo + hi), Y)
+    room = np.where(inside, np.minimum(Y - lo, hi - Y), np.inf)
     c = np.argmin(room, axis=1)
     w = random_state.integers(0, 3, size=n)
     lines = np.arange(m)[None, :]
