@@ -11,8 +11,10 @@ because an ablation at equal evaluations showed it helps (``docs/algorithms.md``
   the few infinite-crowding extremes win most picks;
 - a bare-bones update whose spread does not collapse: polynomial mutation ("turbulence")
   of each coordinate with probability ``mutation_rate``;
-- for :class:`~pymoo_hmobbpso.PathPlanning`, path-aware local moves of feasible archive
-  members (shortcuts and string pulling, :mod:`pymoo_hmobbpso.swarm.pathmoves`); nothing
+- for :class:`~pymoo_hmobbpso.PathPlanning`, path-aware local moves of feasible paths
+  (shortcuts, string pulling, easing the sharpest turn, moves toward the centres of the
+  lines' free intervals, :mod:`pymoo_hmobbpso.swarm.pathmoves`), part of them from the
+  shortest path of each route class (:mod:`pymoo_hmobbpso.swarm.pathclasses`); nothing
   on other problems;
 - optional: the DE repair (``repair="paper"`` the paper's, ``"greedy"`` one that keeps a
   mutant only if its constraint degree falls) and restarts of stagnating particles; both
