@@ -9,6 +9,7 @@ ratios against the previous row's on the same map.
 
     python benchmarks/ablation.py --seeds 30 --jobs 2 --json benchmarks/results/ablation.json
     python benchmarks/ablation.py --seeds 5 --maps cluttered --rows paper a100 uniform
+    python benchmarks/ablation.py --seeds 10 --maps design --rows nrep smoothclear
 """
 
 from __future__ import annotations
@@ -30,13 +31,20 @@ from benchmarks.reference import (
     encoded_optimum,
     feasible_front,
     length_gap,
+    map_problem,
+    planner_reference,
     run_logged,
 )
+from pymoo_hmobbpso.swarm.pathmoves import PathSampling  # noqa: E402
 
 #: row name -> (label, HMOBBPSO2 keyword arguments, or None for the paper's class)
-PAPER = dict(archive_size=10, leader="crowding", mutation_rate=0.0, local_moves=0,
+#: HMOBBPSO2 before the route mechanisms (issue 12): what the rows relative to it start from
+PREV = dict(local_moves=0.2, smooth_moves=0.0, clear_moves=0.0, class_moves=0.0,
+            sparse_moves=False)
+PAPER = dict(PREV, archive_size=10, leader="crowding", mutation_rate=0.0, local_moves=0,
              repair="paper", sampling="random", init_samples=1.0)
-CORE = dict(sampling="random", init_samples=1.0)
+CORE = dict(PREV, sampling="random", init_samples=1.0)
+ROUTE = dict(smooth_moves=0.2, clear_moves=0.2, local_moves=0.4, class_moves=0.3)
 ROWS: dict[str, tuple[str, dict | None]] = {
     "paper": ("HMOBBPSO (paper, rand/1)", None),
     "norepair": ("HMOBBPSO, no DE repair", {"variant": None}),
@@ -47,37 +55,66 @@ ROWS: dict[str, tuple[str, dict | None]] = {
     "moves": ("+ path moves (0.2 N)", {**PAPER, "archive_size": 100, "leader": "uniform",
                                        "mutation_rate": None, "local_moves": 0.2}),
     "nrep0": ("- DE repair", dict(CORE)),
-    "paths": ("+ smooth random paths (N)", {"init_samples": 1.0}),
-    "nrep": ("+ 10 N initial samples (= HMOBBPSO2)", {}),
-    "greedy": ("+ greedy DE repair", {"repair": "greedy"}),
-    "restart": ("+ restarts (30 gens)", {"stagnation": 30}),
-    "mixed": ("path moves also from personal bests", {"local_source": "mixed"}),
-    "pbestsrc": ("path moves from personal bests", {"local_source": "pbest"}),
-    "splice": ("+ splices (0.3)", {"splice": 0.3}),
-    "mixsplice": ("mixed sources + splices", {"local_source": "mixed", "splice": 0.3}),
-    "mixgreedy": ("mixed sources + greedy repair", {"local_source": "mixed",
+    "paths": ("+ smooth random paths (N)", {**PREV, "init_samples": 1.0}),
+    "nrep": ("+ 10 N initial samples (HMOBBPSO2 before issue 12)", dict(PREV)),
+    # issue 12: the route mechanisms, one at a time from "nrep"
+    "smoothclear": ("+ ease the sharpest turn, toward interval centres (0.2 of moves each)",
+                    {**PREV, "smooth_moves": 0.2, "clear_moves": 0.2}),
+    "sc4": ("+ 0.4 N path moves (was 0.2 N)", {**PREV, **ROUTE, "class_moves": 0.0}),
+    "sc4cls": ("+ 0.3 of the path moves from each route class's shortest",
+               {**PREV, **ROUTE}),
+    "cand": ("+ move sources by crowding tournament (= HMOBBPSO2)",
+             {**PREV, **ROUTE, "sparse_moves": True}),
+    # issue 12: tried and dropped (or measured separately)
+    "smooth": ("ease the sharpest turn alone (0.2)", {**PREV, "smooth_moves": 0.2}),
+    "clear": ("toward interval centres alone (0.2)", {**PREV, "clear_moves": 0.2}),
+    "detour10": ("detours through free points (0.1 of moves)", {**PREV, "detour": 0.1}),
+    "detour30": ("detours through free points (0.3 of moves)", {**PREV, "detour": 0.3}),
+    "init20": ("initial samples 20 N", {**PREV, "init_samples": 20.0}),
+    "blend": ("HMOBBPSO2 + blends of front neighbours (0.3 of moves)",
+              {**PREV, **ROUTE, "sparse_moves": True, "blend_moves": 0.3}),
+    "candsnap": ("HMOBBPSO2 + half the initial paths snapped off obstacles",
+                 {**PREV, **ROUTE, "sparse_moves": True,
+                  "sampling": PathSampling(snap=0.5)}),
+    "prev": ("HMOBBPSO2 before issue 12 (= nrep)", dict(PREV)),
+    # before issue 12, relative to "nrep"
+    "greedy": ("+ greedy DE repair", {**PREV, "repair": "greedy"}),
+    "restart": ("+ restarts (30 gens)", {**PREV, "stagnation": 30}),
+    "mixed": ("path moves also from personal bests", {**PREV, "local_source": "mixed"}),
+    "pbestsrc": ("path moves from personal bests", {**PREV, "local_source": "pbest"}),
+    "splice": ("+ splices (0.3)", {**PREV, "splice": 0.3}),
+    "mixsplice": ("mixed sources + splices", {**PREV, "local_source": "mixed", "splice": 0.3}),
+    "mixgreedy": ("mixed sources + greedy repair", {**PREV, "local_source": "mixed",
                                                      "repair": "greedy"}),
-    "uniformsampling": ("uniform initial swarm", {"sampling": "random"}),
-    "restart20": ("+ restarts (20 gens)", {"stagnation": 20}),
-    "restart10": ("+ restarts (10 gens)", {"stagnation": 10}),
-    "init5": ("initial samples 5 N", {"init_samples": 5.0}),
-    "init10": ("initial samples 10 N", {"init_samples": 10.0}),
-    "init10mixed": ("initial 10 N, mixed move sources", {"init_samples": 10.0,
+    "uniformsampling": ("uniform initial swarm", {**PREV, "sampling": "random"}),
+    "restart20": ("+ restarts (20 gens)", {**PREV, "stagnation": 20}),
+    "restart10": ("+ restarts (10 gens)", {**PREV, "stagnation": 10}),
+    "init5": ("initial samples 5 N", {**PREV, "init_samples": 5.0}),
+    "init10": ("initial samples 10 N", {**PREV, "init_samples": 10.0}),
+    "init10mixed": ("initial 10 N, mixed move sources", {**PREV, "init_samples": 10.0,
                                                          "local_source": "mixed"}),
-    "init10greedy": ("initial 10 N, greedy repair", {"init_samples": 10.0, "repair": "greedy"}),
-    "init10r20": ("initial 10 N, restarts 20", {"init_samples": 10.0, "stagnation": 20}),
-    "init10a200": ("archive 200 instead of 100", {"init_samples": 10.0, "archive_size": 200}),
-    "init10mixa200": ("initial 10 N, mixed, archive 200", {"init_samples": 10.0,
+    "init10greedy": ("initial 10 N, greedy repair", {**PREV, "init_samples": 10.0,
+                                                      "repair": "greedy"}),
+    "init10r20": ("initial 10 N, restarts 20", {**PREV, "init_samples": 10.0,
+                                                 "stagnation": 20}),
+    "init10a200": ("archive 200 instead of 100", {**PREV, "init_samples": 10.0,
+                                                  "archive_size": 200}),
+    "init10mixa200": ("initial 10 N, mixed, archive 200", {**PREV, "init_samples": 10.0,
                                                           "archive_size": 200,
                                                           "local_source": "mixed"}),
-    "a50": ("HMOBBPSO2, archive 50", {"archive_size": 50}),
-    "moves10": ("HMOBBPSO2, 0.1 N path moves", {"local_moves": 0.1}),
-    "moves40": ("HMOBBPSO2, 0.4 N path moves", {"local_moves": 0.4}),
+    "a50": ("HMOBBPSO2 (before issue 12), archive 50", {**PREV, "archive_size": 50}),
+    "moves10": ("HMOBBPSO2 (before issue 12), 0.1 N path moves",
+                {**PREV, "local_moves": 0.1}),
+    "moves40": ("HMOBBPSO2 (before issue 12), 0.4 N path moves",
+                {**PREV, "local_moves": 0.4}),
 }
 DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep0", "paths",
-                "nrep")
+                "nrep", "smoothclear", "sc4", "sc4cls", "cand")
 #: alternatives tried on top of HMOBBPSO2 and dropped
 DROPPED_ROWS = ("nrep", "greedy", "restart20", "mixed", "splice", "init10a200")
+#: issue 12's alternatives, tried on the built-in maps and dropped
+ROUTE_DROPPED_ROWS = ("nrep", "smooth", "clear", "detour10", "detour30", "init20", "cand",
+                      "blend", "candsnap")
 
 
 def make(row: str):
@@ -94,11 +131,8 @@ def make(row: str):
 def run_one(task):
     from pymoo.optimize import minimize
 
-    from pymoo_hmobbpso.problem import PathPlanning
-    from pymoo_hmobbpso.scenario import Scenario
-
     name, row, seed, n_eval = task
-    problem = PathPlanning(Scenario.builtin(name))
+    problem = map_problem(name)
     t = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -148,10 +182,14 @@ def repair_stats(name: str, seed: int, n_eval: int = 10000) -> dict:
 
 
 def summarise(runs, maps, rows):
-    refs = {m: Reference(m) for m in maps}
+    from pymoo_hmobbpso.planners import shortest_encoded_path
+
+    problems = {m: map_problem(m) for m in maps}
+    refs = {m: Reference(m) if m in MAPS else planner_reference(m, problems[m]) for m in maps}
     for r in runs:
         refs[r["map"]].add(np.asarray(r["F"]).reshape(-1, 3))
-    opt = {m: encoded_optimum(m) for m in maps}
+    opt = {m: encoded_optimum(m) if m in MAPS else shortest_encoded_path(problems[m]).length
+           for m in maps}
     table = []
     for m in maps:
         prev = None
@@ -202,6 +240,10 @@ def main():
     ap.add_argument("--repair-stats", action="store_true",
                     help="only count what the paper's DE repair does, per map")
     args = ap.parse_args()
+    if args.maps == ["design"]:  # the generated maps the path mechanisms may be tuned on
+        from benchmarks.mapgen import names
+
+        args.maps = names("design")
     if args.repair_stats:
         print("| map | mutants | feasible mutants | mutants with lower cv | first generation it "
               "acts | generations |")
