@@ -11,9 +11,11 @@ from pymoo.operators.survival.rank_and_crowding.metrics import calc_crowding_dis
 
 from pymoo_hmobbpso.swarm.domination import (
     constrained_relation,
+    constrained_relation_compiled,
     crowding_distance,
     dominates,
     non_dominated,
+    not_covered,
     truncate_by_crowding,
     unique_rows,
 )
@@ -175,3 +177,38 @@ def test_non_dominated_agrees_with_pairwise_definition(n_obj):
     F = np.random.default_rng(n_obj).integers(0, 4, size=(30, n_obj)).astype(float)
     expected = [not any(dominates(F[j], F[i]) for j in range(len(F))) for i in range(len(F))]
     np.testing.assert_array_equal(non_dominated(F), expected)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_compiled_constrained_relation_is_the_numpy_one(seed):
+    rng = np.random.default_rng(seed)
+    n, k = 200, 1 + seed % 3
+    Fa, Fb = (rng.integers(0, 3, size=(n, k)).astype(float) for _ in range(2))
+    cva, cvb = (rng.choice([-1.0, 0.0, 0.0, 1.0, 2.0], n) for _ in range(2))
+    Fa[0, 0], cvb[1] = np.nan, np.nan
+    got = constrained_relation_compiled(Fa, cva, Fb, cvb)
+    np.testing.assert_array_equal(got, constrained_relation(Fa, cva, Fb, cvb))
+    assert set(got.tolist()) == {-1, 0, 1}
+
+
+def test_not_covered_drops_dominated_and_equal_rows_only():
+    old = np.array([[0.0, 2.0], [2.0, 0.0]])
+    new = np.array([[0.0, 2.0], [1.0, 3.0], [1.0, 1.0], [3.0, 3.0], [-1.0, 5.0], [np.nan, 0.0]])
+    assert not_covered(new, old).tolist() == [False, False, True, False, True, True]
+    assert not_covered(new, old[:0]).all()
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_archive_of_uncovered_newcomers_is_the_archive_of_all(seed):
+    from pymoo_hmobbpso.swarm.archives import archive_selection
+
+    rng = np.random.default_rng(seed)
+    pool = rng.integers(0, 6, size=(80, 2)).astype(float)
+    idx, _ = archive_selection(pool, 8, np.random.default_rng(0))
+    archive, new = pool[idx], rng.integers(0, 6, size=(30, 2)).astype(float)
+    full = np.vstack([archive, new])
+    a, ca = archive_selection(full, 8, np.random.default_rng(seed))
+    kept = np.vstack([archive, new[not_covered(new, archive)]])
+    b, cb = archive_selection(kept, 8, np.random.default_rng(seed))
+    np.testing.assert_array_equal(full[a], kept[b])
+    np.testing.assert_array_equal(ca, cb)

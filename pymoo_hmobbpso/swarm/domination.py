@@ -21,7 +21,9 @@ from pymoo_hmobbpso.compiled import cached_njit
 __all__ = [
     "dominates",
     "constrained_relation",
+    "constrained_relation_compiled",
     "non_dominated",
+    "not_covered",
     "unique_rows",
     "crowding_distance",
     "truncate_by_crowding",
@@ -65,6 +67,34 @@ def constrained_relation(
     mixed = feas_a != feas_b
     rel[mixed] = np.where(feas_a[mixed], 1, -1)
     return rel
+
+
+def constrained_relation_compiled(
+    Fa: np.ndarray, cva: np.ndarray, Fb: np.ndarray, cvb: np.ndarray
+) -> np.ndarray:
+    """:func:`constrained_relation` in one compiled loop (the same result, int (n,)).
+
+    For callers that compare a swarm with its personal bests every generation, where the
+    numpy version's dozen temporary arrays cost more than the comparison.
+    """
+    Fa = np.ascontiguousarray(np.atleast_2d(Fa), dtype=float)
+    Fb = np.ascontiguousarray(np.atleast_2d(Fb), dtype=float)
+    cva = np.ascontiguousarray(np.asarray(cva, dtype=float).reshape(-1))
+    cvb = np.ascontiguousarray(np.asarray(cvb, dtype=float).reshape(-1))
+    return _constrained_relation(Fa, cva, Fb, cvb)
+
+
+def not_covered(F_new: np.ndarray, F_old: np.ndarray) -> np.ndarray:
+    """Boolean mask (n_new,): rows of ``F_new`` that no row of ``F_old`` dominates or equals.
+
+    Where ``F_old`` is an archive (distinct, mutually non-dominated rows), the rows outside
+    the mask would be removed by :func:`~pymoo_hmobbpso.swarm.archives.archive_selection`
+    of (archive + newcomers) anyway; dropping them first gives the same archive and skips
+    the selection when no newcomer is left.
+    """
+    F_new = np.ascontiguousarray(F_new, dtype=float)
+    F_old = np.ascontiguousarray(F_old, dtype=float)
+    return _not_covered(F_new, F_old)
 
 
 def non_dominated(F: np.ndarray) -> np.ndarray:
@@ -142,6 +172,50 @@ def _unique_rows(F):  # pragma: no cover - compiled
                     keep[i] = False
                     break
     return keep
+
+
+@cached_njit(nogil=True)
+def _constrained_relation(Fa, cva, Fb, cvb):  # pragma: no cover - compiled
+    n, k = Fa.shape
+    rel = np.zeros(n, dtype=np.int64)
+    for i in range(n):
+        ca = 0.0 if cva[i] <= 0.0 else cva[i]  # NaN stays NaN (infeasible), as np.maximum
+        cb = 0.0 if cvb[i] <= 0.0 else cvb[i]
+        if (ca <= 0.0) != (cb <= 0.0):
+            rel[i] = 1 if ca <= 0.0 else -1
+            continue
+        a_le = b_le = True  # a no worse than b everywhere / b no worse than a
+        a_lt = b_lt = False
+        for d in range(k + 1):
+            x = Fa[i, d] if d < k else ca
+            y = Fb[i, d] if d < k else cb
+            if not x <= y:
+                a_le = False
+            if not y <= x:
+                b_le = False
+            if x < y:
+                a_lt = True
+            if y < x:
+                b_lt = True
+        rel[i] = int(a_le and a_lt) - int(b_le and b_lt)
+    return rel
+
+
+@cached_njit(nogil=True)
+def _not_covered(F_new, F_old):  # pragma: no cover - compiled
+    n, k = F_new.shape
+    out = np.ones(n, dtype=np.bool_)
+    for i in range(n):
+        for j in range(F_old.shape[0]):
+            no_worse = True
+            for d in range(k):
+                if not F_old[j, d] <= F_new[i, d]:  # NaN: not covered
+                    no_worse = False
+                    break
+            if no_worse:  # dominates or equals
+                out[i] = False
+                break
+    return out
 
 
 @cached_njit(nogil=True)

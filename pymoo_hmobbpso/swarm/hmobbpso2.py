@@ -43,7 +43,11 @@ from pymoo_hmobbpso.checks import check_choice, check_float, check_int, check_pr
 from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.swarm.archives import archive_selection, binary_tournament
 from pymoo_hmobbpso.swarm.display import SwarmOutput
-from pymoo_hmobbpso.swarm.domination import constrained_relation
+from pymoo_hmobbpso.swarm.domination import (
+    constrained_relation,
+    constrained_relation_compiled,
+    not_covered,
+)
 from pymoo_hmobbpso.swarm.engine import run_length, warn_no_feasible
 from pymoo_hmobbpso.swarm.pathmoves import (
     PathSampling,
@@ -106,19 +110,28 @@ class _Set:
 
 
 def _polynomial_mutation(X, xl, xu, rate, eta, rng):
-    """Deb's polynomial mutation of each coordinate with probability ``rate`` (in the box)."""
+    """Deb's polynomial mutation of each coordinate with probability ``rate`` (in the box).
+
+    Only the mutated coordinates are computed (about one per row at the default rate).
+    """
     do = rng.random(X.shape) < rate
     u = rng.random(X.shape)
     if not do.any():
         return X
-    span = np.where(xu > xl, xu - xl, 1.0)
-    d1, d2 = (X - xl) / span, (xu - X) / span
+    r, c = np.nonzero(do)
+    u = u[r, c]
+    lo_b, hi_b = xl[c], xu[c]
+    span = np.where(hi_b > lo_b, hi_b - lo_b, 1.0)
+    x = X[r, c]
+    d1, d2 = (x - lo_b) / span, (hi_b - x) / span
     p = 1.0 / (eta + 1.0)
     lo = u < 0.5
     v_lo = 2.0 * u + (1.0 - 2.0 * u) * (1.0 - d1) ** (eta + 1.0)
     v_hi = 2.0 * (1.0 - u) + 2.0 * (u - 0.5) * (1.0 - d2) ** (eta + 1.0)
     dq = np.where(lo, np.maximum(v_lo, 0.0) ** p - 1.0, 1.0 - np.maximum(v_hi, 0.0) ** p)
-    return np.clip(np.where(do, X + dq * span, X), xl, xu)
+    X = X.copy()
+    X[r, c] = np.clip(x + dq * span, lo_b, hi_b)
+    return X
 
 
 class HMOBBPSO2(Algorithm):
@@ -455,19 +468,33 @@ class HMOBBPSO2(Algorithm):
         return _Set(X, F, cv, G, H)
 
     def _update_archives(self, new: _Set) -> None:
-        rng = self.random_state
         feas = new.cv <= 0.0
         if feas.any():
-            merged = self._feasible.concat(new.take(feas))
-            idx, crowding = archive_selection(merged.F, self.archive_size, rng)
-            self._feasible = merged.take(idx)
-            self._feasible.crowding = crowding
+            self._feasible = self._offer(self._feasible, new.take(feas), self.archive_size,
+                                         lambda s: s.F)
         if (~feas).any():
-            merged = self._infeasible.concat(new.take(~feas))
-            idx, crowding = archive_selection(
-                np.column_stack([merged.F, merged.cv]), self.infeasible_archive_size, rng)
-            self._infeasible = merged.take(idx)
-            self._infeasible.crowding = crowding
+            self._infeasible = self._offer(self._infeasible, new.take(~feas),
+                                           self.infeasible_archive_size,
+                                           lambda s: np.column_stack([s.F, s.cv]))
+
+    def _offer(self, archive: _Set, cand: _Set, size: int, space) -> _Set:
+        """The archive after ``cand`` is offered (:func:`archive_selection` of both).
+
+        Candidates that a member dominates or equals would be dropped by the selection, so
+        they are dropped first (``not_covered``): the same archive, and no selection at all
+        in the many generations in which no candidate is left.
+        """
+        if len(archive):
+            keep = not_covered(space(cand), space(archive))
+            if not keep.any():
+                return archive
+            if not keep.all():
+                cand = cand.take(keep)
+        merged = archive.concat(cand)
+        idx, crowding = archive_selection(space(merged), size, self.random_state)
+        out = merged.take(idx)
+        out.crowding = crowding
+        return out
 
     def progress(self) -> float:
         """Share of the run done, from the termination (0 when unknown)."""
@@ -499,7 +526,7 @@ class HMOBBPSO2(Algorithm):
 
     def _update_personal_best(self, moved: np.ndarray) -> None:
         swarm, pbest = self._swarm, self._pbest
-        rel = constrained_relation(swarm.F, swarm.cv, pbest.F, pbest.cv)
+        rel = constrained_relation_compiled(swarm.F, swarm.cv, pbest.F, pbest.cv)
         coin = self.random_state.random(len(rel)) < 0.5
         replace = moved & ((rel > 0) | ((rel == 0) & coin))
         restart = getattr(self, "_restart", None)
