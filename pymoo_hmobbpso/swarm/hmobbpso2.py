@@ -31,11 +31,13 @@ are added to ``evaluator.n_eval``; constraint degrees follow pymoo's default rul
 from __future__ import annotations
 
 import sys
+import time
 from typing import Any
 
 import numpy as np
 from pymoo.core.algorithm import Algorithm
 from pymoo.core.population import Population
+from pymoo.core.result import Result
 from pymoo.core.sampling import Sampling
 from pymoo.operators.sampling.rnd import FloatRandomSampling
 
@@ -259,9 +261,14 @@ class HMOBBPSO2(Algorithm):
 
     @property
     def opt(self) -> Population | None:  # type: ignore[override]
-        """The feasible archive as a Population (the run's result)."""
+        """The feasible archive as a Population (the run's result; built once per archive)."""
         a = self.__dict__.get("_feasible")
-        return None if a is None else a.population()
+        if a is None:
+            return None
+        built = self.__dict__.get("_opt_view")
+        if built is None or built[0] is not a:  # the archive is replaced whenever it changes
+            built = self._opt_view = (a, a.population())
+        return built[1]
 
     @opt.setter
     def opt(self, value: Any) -> None:
@@ -441,6 +448,30 @@ class HMOBBPSO2(Algorithm):
 
     def _set_optimum(self) -> None:
         pass
+
+    def result(self) -> Result:
+        """pymoo's ``Algorithm.result``, with X, F, CV, G, H taken from the archive's arrays.
+
+        pymoo's reads them back individual by individual from ``opt`` (built twice) and
+        computes each CV anew; the values are the same (every member is feasible: CV 0).
+        """
+        res = Result()
+        res.start_time = self.start_time
+        res.end_time = time.time()
+        res.exec_time = res.end_time - res.start_time
+        res.pop, res.archive, res.data = self.pop, self.archive, self.data
+        a = self.__dict__.get("_feasible")
+        X = F = CV = G = H = None
+        res.opt = None
+        if a is not None and len(a):
+            res.opt = self.opt
+            X, F, G, H = (v.copy() for v in (a.X, a.F, a.G, a.H))
+            CV = np.zeros((len(a), 1))
+            if self.problem.n_obj == 1 and len(X) == 1:
+                X, F, CV, G, H = X[0], F[0], CV[0], G[0], H[0]
+        res.X, res.F, res.CV, res.G, res.H = X, F, CV, G, H
+        res.problem, res.history = self.problem, self.history
+        return res
 
     def _finalize(self) -> None:
         if len(self._feasible) == 0:
