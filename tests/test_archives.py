@@ -133,3 +133,35 @@ class TestBinaryTournament:
         a = binary_tournament(cd, 50, np.random.default_rng(9))
         b = binary_tournament(cd, 50, np.random.default_rng(9))
         np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_archive_offer_is_archive_selection_of_archive_and_newcomers(seed):
+    from pymoo_hmobbpso.swarm.archives import archive_offer, archive_selection
+
+    rng = np.random.default_rng(seed)
+    k = 2 + seed % 2
+    pool = rng.integers(0, 5, size=(60, k)).astype(float)
+    idx, _ = archive_selection(pool, 6, np.random.default_rng(0))
+    old = pool[idx] if seed % 3 else pool[:0]
+    new = rng.integers(0, 5, size=(25, k)).astype(float)
+    new[:3] = old[:3] if len(old) >= 3 else new[:3]  # some newcomers equal members
+    a, b = np.random.default_rng(seed), np.random.default_rng(seed)
+    full = np.vstack([old, new])
+    want, want_cd = archive_selection(full, 6, a)
+    got = archive_offer(old, new, 6, b)
+    kept, sel, cd = got if got is not None else (np.zeros(0, dtype=int), np.arange(len(old)),
+                                                 want_cd)
+    np.testing.assert_array_equal(np.vstack([old, new[kept]])[sel], full[want])
+    np.testing.assert_array_equal(cd, want_cd)
+    assert a.bit_generator.state == b.bit_generator.state  # the same draws
+
+
+def test_archive_offer_of_covered_newcomers_changes_nothing_and_draws_nothing():
+    from pymoo_hmobbpso.swarm.archives import archive_offer
+
+    old = np.array([[0.0, 2.0], [1.0, 1.0], [2.0, 0.0]])
+    rng = np.random.default_rng(1)
+    state = rng.bit_generator.state
+    assert archive_offer(old, np.array([[1.0, 1.0], [3.0, 3.0], [0.0, 2.5]]), 2, rng) is None
+    assert rng.bit_generator.state == state

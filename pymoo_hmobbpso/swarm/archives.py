@@ -31,6 +31,12 @@ from pymoo.core.survival import Survival
 
 from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.swarm.domination import (
+    _crowding,
+    _non_dominated,
+    _not_covered,
+    _stable_orders,
+    _truncate,
+    _unique_rows,
     crowding_distance,
     non_dominated,
     truncate_by_crowding,
@@ -40,6 +46,7 @@ from pymoo_hmobbpso.swarm.domination import (
 __all__ = [
     "FeasibleArchive",
     "InfeasibleArchive",
+    "archive_offer",
     "archive_selection",
     "binary_tournament",
 ]
@@ -60,6 +67,33 @@ def archive_selection(
     cand = cand[non_dominated(F[cand])]
     cand = cand[truncate_by_crowding(F[cand], n_keep, random_state)]
     return cand, crowding_distance(F[cand])
+
+
+def archive_offer(
+    F_old: np.ndarray, F_new: np.ndarray, n_keep: int, random_state: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """An archive ``F_old`` (distinct, mutually non-dominated rows) offered ``F_new``.
+
+    None when the archive stays as it is (every newcomer is dominated by or equal to a
+    member); else ``(new, idx, crowding)``: ``idx`` indexes the rows of
+    ``vstack([F_old, F_new[new]])`` that form the archive, ``crowding`` theirs. The same
+    result, and the same draws from ``random_state``, as :func:`archive_selection` of
+    ``vstack([F_old, F_new])``: newcomers a member covers are dropped by it anyway.
+    """
+    F_old = np.ascontiguousarray(F_old, dtype=float)
+    F_new = np.ascontiguousarray(F_new, dtype=float)
+    new = np.flatnonzero(_not_covered(F_new, F_old))
+    if len(new) == 0:
+        return None
+    F = np.concatenate([F_old, F_new[new]]) if len(F_old) else F_new[new]
+    cand = np.flatnonzero(_non_dominated(F, _unique_rows(F)))
+    Fc = np.ascontiguousarray(F[cand])
+    order = _stable_orders(Fc)
+    if len(cand) > n_keep:
+        alive = _truncate(Fc, order, int(n_keep), random_state.random(len(cand)))
+    else:
+        alive = np.ones(len(cand), dtype=np.bool_)
+    return new, cand[alive], _crowding(Fc, order, alive)[alive]
 
 
 def binary_tournament(

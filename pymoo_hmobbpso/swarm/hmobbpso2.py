@@ -43,12 +43,11 @@ from pymoo.operators.sampling.rnd import FloatRandomSampling
 
 from pymoo_hmobbpso.checks import check_choice, check_float, check_int, check_probability
 from pymoo_hmobbpso.errors import HMOBBPSOError
-from pymoo_hmobbpso.swarm.archives import archive_selection, binary_tournament
+from pymoo_hmobbpso.swarm.archives import archive_offer, binary_tournament
 from pymoo_hmobbpso.swarm.display import SwarmOutput
 from pymoo_hmobbpso.swarm.domination import (
     constrained_relation,
     constrained_relation_compiled,
-    not_covered,
 )
 from pymoo_hmobbpso.swarm.engine import run_length, warn_no_feasible
 from pymoo_hmobbpso.swarm.pathmoves import (
@@ -509,20 +508,14 @@ class HMOBBPSO2(Algorithm):
                                            lambda s: np.column_stack([s.F, s.cv]))
 
     def _offer(self, archive: _Set, cand: _Set, size: int, space) -> _Set:
-        """The archive after ``cand`` is offered (:func:`archive_selection` of both).
-
-        Candidates that a member dominates or equals would be dropped by the selection, so
-        they are dropped first (``not_covered``): the same archive, and no selection at all
-        in the many generations in which no candidate is left.
-        """
-        if len(archive):
-            keep = not_covered(space(cand), space(archive))
-            if not keep.any():
-                return archive
-            if not keep.all():
-                cand = cand.take(keep)
-        merged = archive.concat(cand)
-        idx, crowding = archive_selection(space(merged), size, self.random_state)
+        """The archive after ``cand`` is offered (:func:`archive_offer`: the archive that
+        :func:`archive_selection` of both would give, and no selection at all in the many
+        generations in which a member dominates or equals every candidate)."""
+        got = archive_offer(space(archive), space(cand), size, self.random_state)
+        if got is None:
+            return archive
+        new, idx, crowding = got
+        merged = archive.concat(cand.take(new)) if len(archive) else cand.take(new)
         out = merged.take(idx)
         out.crowding = crowding
         return out
