@@ -34,9 +34,11 @@ from benchmarks.reference import (
 )
 
 #: row name -> (label, HMOBBPSO2 keyword arguments, or None for the paper's class)
+#: the bare-bones update of the paper (eq. 13), which HMOBBPSO2 used before the leader rows
+EQ13 = dict(p_gauss=0.5, p_leader=0.0)
 PAPER = dict(archive_size=10, leader="crowding", mutation_rate=0.0, local_moves=0,
-             repair="paper", sampling="random", init_samples=1.0)
-CORE = dict(sampling="random", init_samples=1.0)
+             repair="paper", sampling="random", init_samples=1.0, **EQ13)
+CORE = dict(sampling="random", init_samples=1.0, leader="uniform", **EQ13)
 ROWS: dict[str, tuple[str, dict | None]] = {
     "paper": ("HMOBBPSO (paper, rand/1)", None),
     "norepair": ("HMOBBPSO, no DE repair", {"variant": None}),
@@ -47,8 +49,8 @@ ROWS: dict[str, tuple[str, dict | None]] = {
     "moves": ("+ path moves (0.2 N)", {**PAPER, "archive_size": 100, "leader": "uniform",
                                        "mutation_rate": None, "local_moves": 0.2}),
     "nrep0": ("- DE repair", dict(CORE)),
-    "paths": ("+ smooth random paths (N)", {"init_samples": 1.0}),
-    "nrep": ("+ 10 N initial samples (= HMOBBPSO2)", {}),
+    "paths": ("+ smooth random paths (N)", {"init_samples": 1.0, "leader": "uniform", **EQ13}),
+    "nrep": ("+ 10 N initial samples", {"leader": "uniform", **EQ13}),
     "greedy": ("+ greedy DE repair", {"repair": "greedy"}),
     "restart": ("+ restarts (30 gens)", {"stagnation": 30}),
     "mixed": ("path moves also from personal bests", {"local_source": "mixed"}),
@@ -73,6 +75,14 @@ ROWS: dict[str, tuple[str, dict | None]] = {
     "a50": ("HMOBBPSO2, archive 50", {"archive_size": 50}),
     "moves10": ("HMOBBPSO2, 0.1 N path moves", {"local_moves": 0.1}),
     "moves40": ("HMOBBPSO2, 0.4 N path moves", {"local_moves": 0.4}),
+    "lead3": ("+ leader coordinates (0.3)", {"p_leader": 0.3, "p_gauss": 0.5,
+                                             "leader": "uniform"}),
+    "lead3g2": ("+ leader coordinates (0.3), p_gauss 0.2", {"p_leader": 0.3, "p_gauss": 0.2,
+                                                            "leader": "uniform"}),
+    "lead5g2": ("+ leader coordinates (0.5), p_gauss 0.2", {"p_leader": 0.5, "p_gauss": 0.2,
+                                                            "leader": "uniform"}),
+    "crowd": ("+ crowding-tournament leaders", {"p_leader": 0.3, "p_gauss": 0.2,
+                                                 "leader": "crowding"}),
 }
 DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep0", "paths",
                 "nrep")

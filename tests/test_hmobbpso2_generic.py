@@ -1,4 +1,4 @@
-"""HMOBBPSO2's generic parts: the mutation and the result built from arrays."""
+"""HMOBBPSO2's generic parts: the bare-bones update with leader coordinates, the mutation."""
 
 from __future__ import annotations
 
@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from pymoo_hmobbpso import HMOBBPSO2
+from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.swarm.hmobbpso2 import _polynomial_mutation
 
 
@@ -33,6 +34,36 @@ def test_sparse_polynomial_mutation_is_the_dense_formula(rate):
     np.testing.assert_array_equal(got, want)
     assert (got >= xl).all() and (got <= xu).all()
     assert (rate == 0.0) == np.array_equal(got, X)
+
+
+def _swarm_after_setup(problem, **kwargs):
+    from pymoo.core.evaluator import Evaluator
+    from pymoo.termination import get_termination
+
+    algo = HMOBBPSO2(pop_size=20, mutation_rate=0.0, **kwargs)
+    algo.setup(problem, termination=get_termination("n_eval", 2000), seed=4,
+               evaluator=Evaluator())
+    algo.next()  # the initial swarm, archives and leaders
+    return algo
+
+
+@pytest.mark.parametrize("p_leader", [0.0, 0.4, 1.0])
+def test_non_gaussian_coordinates_come_from_the_leader_with_p_leader(p_leader):
+    from pymoo.problems import get_problem
+
+    algo = _swarm_after_setup(get_problem("zdt1"), p_gauss=0.0, p_leader=p_leader)
+    P, G = algo._pbest.X.copy(), algo.leaders.copy()
+    X = algo._update_positions()
+    differ = P != G
+    from_leader = (X == G) & differ
+    assert ((X == G) | (X == P)).all()  # no Gaussian draw at p_gauss = 0
+    share = from_leader.sum() / differ.sum()
+    assert share == pytest.approx(p_leader, abs=0.08)
+
+
+def test_p_leader_is_checked():
+    with pytest.raises(HMOBBPSOError, match="p_leader must be a number in"):
+        HMOBBPSO2(p_leader=1.5)
 
 
 @pytest.mark.parametrize("name", ["zdt1", "bnh", "c1dtlz1"])

@@ -7,10 +7,17 @@ because an ablation at equal evaluations showed it helps (``docs/algorithms.md``
 
 - a feasible archive of 100 members (the paper: 10), so the reported front is as large
   as the front users want;
-- leaders drawn uniformly from the archive instead of by a crowding tournament, in which
-  the few infinite-crowding extremes win most picks;
 - a bare-bones update whose spread does not collapse: polynomial mutation ("turbulence")
   of each coordinate with probability ``mutation_rate``;
+- a bare-bones update that passes good coordinates on: a coordinate not drawn from the
+  Gaussian is the leader's with probability ``p_leader`` (0.3; the paper keeps the
+  personal best's), and the Gaussian is drawn less often (``p_gauss`` 0.2, the paper 0.5).
+  The Gaussian's midpoint of two values lies between their basins; copying moves a
+  coordinate into the leader's basin. On multimodal distance functions (MW2, MW4, MW6)
+  this is what makes the swarm converge;
+- leaders by the paper's crowding tournament: with leader coordinates copied, uniform
+  leaders pull the swarm to the archive's dense parts and leave gaps (MW3, and the
+  cluttered map);
 - for :class:`~pymoo_hmobbpso.PathPlanning`, path-aware local moves of feasible archive
   members (shortcuts and string pulling, :mod:`pymoo_hmobbpso.swarm.pathmoves`); nothing
   on other problems;
@@ -148,10 +155,15 @@ class HMOBBPSO2(Algorithm):
         Capacity of the infeasible archive that leads the swarm while nothing feasible is
         known (default 10, the paper's).
     leader
-        ``"uniform"`` (default: each particle's leader is a uniformly drawn archive member)
-        or ``"crowding"`` (the paper's binary tournament on crowding distance).
+        ``"crowding"`` (default: the paper's binary tournament on crowding distance) or
+        ``"uniform"`` (each particle's leader is a uniformly drawn archive member).
     p_gauss
-        Per-coordinate probability of the Gaussian draw in the bare-bones update (eq. 13).
+        Per-coordinate probability of the Gaussian draw in the bare-bones update (eq. 13;
+        default 0.2, the paper's 0.5).
+    p_leader
+        Per-coordinate probability that a coordinate not drawn from the Gaussian is the
+        leader's instead of the personal best's (a uniform crossover of the two; default
+        0.3); 0 is the paper's update, which keeps the personal best's.
     mutation_rate
         Per-coordinate probability of polynomial mutation after the update; None (default)
         means 1 / n_var, 0 switches it off.
@@ -190,8 +202,9 @@ class HMOBBPSO2(Algorithm):
         pop_size: int = 50,
         archive_size: int = 100,
         infeasible_archive_size: int = 10,
-        leader: str = "uniform",
-        p_gauss: float = 0.5,
+        leader: str = "crowding",
+        p_gauss: float = 0.2,
+        p_leader: float = 0.3,
         mutation_rate: float | None = None,
         mutation_eta: float = 20.0,
         init_samples: float = 10.0,
@@ -212,6 +225,7 @@ class HMOBBPSO2(Algorithm):
             infeasible_archive_size, "infeasible_archive_size", 1)
         self.leader = check_choice(leader, "leader", LEADERS)
         self.p_gauss = check_probability(p_gauss, "p_gauss")
+        self.p_leader = check_probability(p_leader, "p_leader")
         self.mutation_rate = None if mutation_rate is None else check_probability(
             mutation_rate, "mutation_rate")
         self.mutation_eta = check_float(mutation_eta, "mutation_eta", 0.0, low_open=True)
@@ -533,6 +547,8 @@ class HMOBBPSO2(Algorithm):
         P, G = self._pbest.X, self.leaders
         gauss = rng.random(P.shape) < self.p_gauss
         sample = rng.normal((P + G) / 2.0, np.abs(P - G))
+        if self.p_leader > 0:  # copied coordinates carry a leader's basin, not a midpoint
+            P = np.where(rng.random(P.shape) < self.p_leader, G, P)
         X = np.clip(np.where(gauss, sample, P), self.xl, self.xu)
         if self._rate > 0:
             X = _polynomial_mutation(X, self.xl, self.xu, self._rate, self.mutation_eta, rng)
