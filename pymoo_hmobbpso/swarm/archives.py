@@ -32,11 +32,10 @@ from pymoo.core.survival import Survival
 from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.swarm.domination import (
     _crowding,
-    _non_dominated,
+    _merge_front,
     _not_covered,
     _stable_orders,
     _truncate,
-    _unique_rows,
     crowding_distance,
     non_dominated,
     truncate_by_crowding,
@@ -85,8 +84,9 @@ def archive_offer(
     new = np.flatnonzero(_not_covered(F_new, F_old))
     if len(new) == 0:
         return None
-    F = np.concatenate([F_old, F_new[new]]) if len(F_old) else F_new[new]
-    cand = np.flatnonzero(_non_dominated(F, _unique_rows(F)))
+    F_new = np.ascontiguousarray(F_new[new])
+    F = np.concatenate([F_old, F_new]) if len(F_old) else F_new
+    cand = np.flatnonzero(_merge_front(F_old, F_new))
     Fc = np.ascontiguousarray(F[cand])
     order = _stable_orders(Fc)
     if len(cand) > n_keep:
