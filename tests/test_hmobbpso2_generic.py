@@ -86,3 +86,56 @@ def test_result_from_arrays_is_pymoos_result(name):
             np.testing.assert_array_equal(a, b)
     assert (res.opt is None) == (ref.opt is None)
     assert res.algorithm.opt is res.algorithm.opt  # built once per archive
+
+
+class _Lists:
+    """A problem whose _evaluate gives F as a list of columns and sets no G."""
+
+    @staticmethod
+    def make(callback=None):
+        from pymoo.core.problem import Problem
+
+        class P(Problem):
+            def __init__(self):
+                super().__init__(n_var=3, n_obj=2, n_ieq_constr=1, xl=0.0, xu=1.0,
+                                 callback=callback)
+
+            def _evaluate(self, x, out, *args, **kwargs):
+                out["F"] = [x[:, 0], 1 - x[:, 0] + x[:, 1:].sum(axis=1)]
+
+        return P()
+
+
+def test_direct_evaluation_is_what_pymoos_evaluate_returns():
+    from pymoo.core.evaluator import Evaluator
+    from pymoo.problems import get_problem
+    from pymoo.termination import get_termination
+
+    from pymoo_hmobbpso.swarm.hmobbpso2 import _plain_vectorised
+
+    for problem in (_Lists.make(), get_problem("bnh")):
+        X = np.random.default_rng(1).random((7, problem.n_var))
+        algo = HMOBBPSO2(pop_size=5)
+        algo.setup(problem, termination=get_termination("n_eval", 100), seed=1,
+                   evaluator=Evaluator())
+        assert algo._direct and _plain_vectorised(problem)
+        Xp = np.clip(X * (problem.xu - problem.xl) + problem.xl, problem.xl, problem.xu)
+        got = algo._evaluate(Xp, "swarm")
+        want = problem.evaluate(Xp, return_values_of=["F", "G", "H"], return_as_dictionary=True)
+        np.testing.assert_array_equal(got.F, want["F"])
+        np.testing.assert_array_equal(got.G, want["G"].reshape(len(Xp), -1))
+        assert np.isinf(got.G).all() == (problem.n_var == 3)  # G not set: inf, as pymoo
+
+
+def test_a_problem_with_a_callback_goes_through_pymoos_evaluate():
+    import warnings
+
+    from pymoo.optimize import minimize
+
+    calls = []
+    problem = _Lists.make(callback=lambda X, out: calls.append(len(X)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = minimize(problem, HMOBBPSO2(pop_size=10), ("n_eval", 300), seed=1)
+    assert not res.algorithm._direct
+    assert sum(calls) == 300  # every evaluation went through evaluate and its callback

@@ -142,6 +142,28 @@ def _polynomial_mutation(X, xl, xu, rate, eta, rng):
     return X
 
 
+def _plain_vectorised(problem: Any) -> bool:
+    """Whether ``problem.evaluate(X)`` is pymoo's plain path: ``_evaluate(X, out)`` and a
+    reshape (no elementwise runner, callback, NaN replacement or overridden step)."""
+    from pymoo.core.problem import Problem
+
+    cls = type(problem)
+    return (isinstance(problem, Problem) and not problem.elementwise
+            and problem.callback is None and problem.replace_nan_values_by is None
+            and all(getattr(cls, m) is getattr(Problem, m) for m in (
+                "evaluate", "do", "_evaluate_vectorized", "_format_dict")))
+
+
+def _column(v: Any, n: int, k: int) -> np.ndarray:
+    """An output of ``_evaluate`` as a float (n, k) array, as pymoo formats it (a list of
+    columns is stacked; a value not set is inf)."""
+    if v is None:
+        return np.full((n, k), np.inf)
+    if isinstance(v, list):
+        v = np.column_stack(v)
+    return np.array(v, dtype=float).reshape(n, k)
+
+
 class HMOBBPSO2(Algorithm):
     """This package's improved multi-objective bare-bones PSO (see the module docstring).
 
@@ -324,6 +346,7 @@ class HMOBBPSO2(Algorithm):
         if not self._paths:
             self._n_local = 0
         self._dims = (n_var, problem.n_obj, problem.n_ieq_constr, problem.n_eq_constr)
+        self._direct = _plain_vectorised(problem)
         empty = _Set.empty(*self._dims)
         self._feasible, self._infeasible = empty, empty.take(slice(0, 0))
 
@@ -499,17 +522,26 @@ class HMOBBPSO2(Algorithm):
         n_var, n_obj, n_g, n_h = self._dims
         if len(X) == 0:
             return _Set.empty(n_var, n_obj, n_g, n_h)
-        out = self.problem.evaluate(X, return_values_of=["F", "G", "H"],
-                                    return_as_dictionary=True)
-        F = np.asarray(out["F"], dtype=float).reshape(len(X), n_obj)
-        G = np.asarray(out["G"], dtype=float).reshape(len(X), n_g) if n_g else \
-            np.zeros((len(X), 0))
-        H = np.asarray(out["H"], dtype=float).reshape(len(X), n_h) if n_h else \
-            np.zeros((len(X), 0))
+        out = self._problem_values(X)
+        F = _column(out["F"], len(X), n_obj)
+        G = _column(out["G"], len(X), n_g) if n_g else np.zeros((len(X), 0))
+        H = _column(out["H"], len(X), n_h) if n_h else np.zeros((len(X), 0))
         cv = np.maximum(G, 0.0).sum(axis=1) + np.maximum(np.abs(H) - 1e-4, 0.0).sum(axis=1)
         self.evaluator.n_eval += len(X)
         self.counts[kind] += len(X)
         return _Set(X, F, cv, G, H)
+
+    def _problem_values(self, X: np.ndarray) -> dict:
+        """F, G, H of the rows of X from pymoo's ``Problem.evaluate``, or, for a plain
+        vectorised problem (pymoo's own ``evaluate``, no callback, no NaN replacement), from
+        the problem's ``_evaluate`` directly: what ``evaluate`` calls, without its per-call
+        checks and copies (a sixth of the time outside the evaluations on a map)."""
+        if not self._direct:
+            return self.problem.evaluate(X, return_values_of=["F", "G", "H"],
+                                         return_as_dictionary=True)
+        out: dict = {"F": None, "G": None, "H": None}
+        self.problem._evaluate(X, out)
+        return out
 
     def _update_archives(self, new: _Set) -> None:
         feas = new.cv <= 0.0
