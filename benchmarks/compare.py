@@ -205,6 +205,10 @@ def summarise_pymoo(runs):
     rows = []
     for name in PYMOO_PROBLEMS:
         these = [r for r in runs if r["name"] == name]
+        # only the seeds every algorithm finished (a stopped run leaves them unequal)
+        both = set.intersection(*({r["seed"] for r in these if r["algo"] == a}
+                                  for a in ALGOS_SHORT))
+        these = [r for r in these if r["seed"] in both]
         if not these:
             continue
         igd = {a: [r["igd"] for r in sorted(these, key=lambda r: r["seed"]) if r["algo"] == a]
