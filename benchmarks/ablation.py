@@ -9,6 +9,7 @@ ratios against the previous row's on the same map.
 
     python benchmarks/ablation.py --seeds 30 --jobs 2 --json benchmarks/results/ablation.json
     python benchmarks/ablation.py --seeds 5 --maps cluttered --rows paper a100 uniform
+    python benchmarks/ablation.py --seeds 8 --problems mw2 mw3 --rows nrep lead3g2 crowd
 """
 
 from __future__ import annotations
@@ -85,9 +86,10 @@ ROWS: dict[str, tuple[str, dict | None]] = {
                                                  "leader": "crowding"}),
 }
 DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep0", "paths",
-                "nrep")
+                "nrep", "lead3g2", "crowd")
 #: alternatives tried on top of HMOBBPSO2 and dropped
-DROPPED_ROWS = ("nrep", "greedy", "restart20", "mixed", "splice", "init10a200")
+DROPPED_ROWS = ("nrep", "greedy", "restart20", "mixed", "splice", "init10a200", "lead3",
+                "lead5g2")
 
 
 def make(row: str):
@@ -117,6 +119,31 @@ def run_one(task):
     F = feasible_front(problem, res.X)
     return {"map": name, "row": row, "seed": seed, "wall": wall,
             "n_eval": int(res.algorithm.evaluator.n_eval), "F": F.tolist()}
+
+
+def run_pymoo(task):
+    """One row on a pymoo problem: median-able IGD of the feasible final set (inf if none)."""
+    from pymoo.indicators.igd import IGD
+    from pymoo.optimize import minimize
+    from pymoo.problems import get_problem
+
+    name, row, seed, n_eval = task
+    problem = get_problem(name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = minimize(problem, make(row), ("n_eval", n_eval), seed=seed)
+    F = np.zeros((0, problem.n_obj)) if res.F is None else np.atleast_2d(res.F)
+    igd = float(IGD(problem.pareto_front())(F)) if len(F) else float("inf")
+    return {"problem": name, "row": row, "seed": seed, "igd": igd}
+
+
+def print_pymoo(runs, problems, rows):
+    print("| row | " + " | ".join(problems) + " |")
+    print("|---|" + "---|" * len(problems))
+    for row in rows:
+        med = [np.median([r["igd"] for r in runs if r["problem"] == p and r["row"] == row])
+               for p in problems]
+        print(f"| {ROWS[row][0]} | " + " | ".join(f"{m:.4f}" for m in med) + " |")
 
 
 def repair_stats(name: str, seed: int, n_eval: int = 10000) -> dict:
@@ -209,6 +236,8 @@ def main():
     ap.add_argument("--json", type=Path)
     ap.add_argument("--log", type=Path, help="append every run here as it ends (JSON lines)")
     ap.add_argument("--from-log", action="store_true", help="summarise --log, run nothing")
+    ap.add_argument("--problems", nargs="+",
+                    help="pymoo problems instead of the maps: median IGD per row")
     ap.add_argument("--repair-stats", action="store_true",
                     help="only count what the paper's DE repair does, per map")
     args = ap.parse_args()
@@ -226,6 +255,13 @@ def main():
                   f"| {np.median([x['n_gen'] for x in st]):.0f} |")
         return
     seeds = range(args.seed_start, args.seed_start + args.seeds)
+    if args.problems:
+        tasks = [(p, row, s, args.n_eval) for s in seeds for p in args.problems
+                 for row in args.rows]
+        runs = run_logged(run_pymoo, tasks, args.jobs, args.log) if not args.from_log else \
+            [json.loads(line) for line in args.log.read_text().splitlines() if line]
+        print_pymoo(runs, args.problems, args.rows)
+        return
     tasks = [(m, row, s, args.n_eval) for s in seeds
              for m in args.maps for row in args.rows]
     t0 = time.perf_counter()
