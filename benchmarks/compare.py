@@ -218,8 +218,8 @@ def summarise_pymoo(runs):
             "problem": name, "igd_nsga2": med["nsga2"], "igd_hmobbpso2": med["hmobbpso2"],
             "ratio": med["hmobbpso2"] / med["nsga2"] if med["nsga2"] > 0 else float("nan"),
             "p": _p(igd["hmobbpso2"], igd["nsga2"]),
-            "feasible_hmobbpso2": sum(np.isfinite(igd["hmobbpso2"])),
-            "feasible_nsga2": sum(np.isfinite(igd["nsga2"])),
+            "feasible_hmobbpso2": int(np.isfinite(igd["hmobbpso2"]).sum()),
+            "feasible_nsga2": int(np.isfinite(igd["nsga2"]).sum()),
             "wall_ratio": float(np.median([r["wall"] for r in these if r["algo"] == "hmobbpso2"])
                                 / np.median([r["wall"] for r in these if r["algo"] == "nsga2"])),
             "n": len(igd["nsga2"]),
