@@ -10,6 +10,7 @@ ratios against the previous row's on the same map.
     python benchmarks/ablation.py --seeds 30 --jobs 2 --json benchmarks/results/ablation.json
     python benchmarks/ablation.py --seeds 5 --maps cluttered --rows paper a100 uniform
     python benchmarks/ablation.py --seeds 10 --maps design --rows nrep smoothclear
+    python benchmarks/ablation.py --seeds 8 --problems mw2 mw3 --rows nrep lead3g2 crowd
 """
 
 from __future__ import annotations
@@ -38,13 +39,17 @@ from benchmarks.reference import (
 from pymoo_hmobbpso.swarm.pathmoves import PathSampling  # noqa: E402
 
 #: row name -> (label, HMOBBPSO2 keyword arguments, or None for the paper's class)
-#: HMOBBPSO2 before the route mechanisms (issue 12): what the rows relative to it start from
+#: the bare-bones update of the paper (eq. 13), which HMOBBPSO2 used before the leader rows
+EQ13 = dict(p_gauss=0.5, p_leader=0.0)
+#: HMOBBPSO2 before the route mechanisms and the leader rows: what the older rows start from
 PREV = dict(local_moves=0.2, smooth_moves=0.0, clear_moves=0.0, class_moves=0.0,
-            sparse_moves=False)
+            sparse_moves=False, leader="uniform", **EQ13)
 PAPER = dict(PREV, archive_size=10, leader="crowding", mutation_rate=0.0, local_moves=0,
              repair="paper", sampling="random", init_samples=1.0)
 CORE = dict(PREV, sampling="random", init_samples=1.0)
 ROUTE = dict(smooth_moves=0.2, clear_moves=0.2, local_moves=0.4, class_moves=0.3)
+#: the leader rows' update: leader coordinates copied (0.3), Gaussian drawn less often
+LEAD = dict(p_leader=0.3, p_gauss=0.2)
 ROWS: dict[str, tuple[str, dict | None]] = {
     "paper": ("HMOBBPSO (paper, rand/1)", None),
     "norepair": ("HMOBBPSO, no DE repair", {"variant": None}),
@@ -63,7 +68,7 @@ ROWS: dict[str, tuple[str, dict | None]] = {
     "sc4": ("+ 0.4 N path moves (was 0.2 N)", {**PREV, **ROUTE, "class_moves": 0.0}),
     "sc4cls": ("+ 0.3 of the path moves from each route class's shortest",
                {**PREV, **ROUTE}),
-    "cand": ("+ move sources by crowding tournament (= HMOBBPSO2)",
+    "cand": ("+ move sources by crowding tournament",
              {**PREV, **ROUTE, "sparse_moves": True}),
     # issue 12: tried and dropped (or measured separately)
     "smooth": ("ease the sharpest turn alone (0.2)", {**PREV, "smooth_moves": 0.2}),
@@ -107,11 +112,23 @@ ROWS: dict[str, tuple[str, dict | None]] = {
                 {**PREV, "local_moves": 0.1}),
     "moves40": ("HMOBBPSO2 (before issue 12), 0.4 N path moves",
                 {**PREV, "local_moves": 0.4}),
+    # issue 12: the update, one change at a time from "nrep" (measured on the MW problems too)
+    "lead3": ("+ leader coordinates (0.3)", {**PREV, "p_leader": 0.3}),
+    "lead3g2": ("+ leader coordinates (0.3), p_gauss 0.2", {**PREV, **LEAD}),
+    "lead5g2": ("+ leader coordinates (0.5), p_gauss 0.2", {**PREV, **LEAD, "p_leader": 0.5}),
+    "crowd": ("+ crowding-tournament leaders", {**PREV, **LEAD, "leader": "crowding"}),
+    # issue 12: both halves together, from "cand"
+    "candlead": ("+ leader coordinates (0.3), p_gauss 0.2",
+                 {**PREV, **ROUTE, "sparse_moves": True, **LEAD}),
+    "hmobbpso2": ("+ crowding-tournament leaders (= HMOBBPSO2)", {}),
 }
 DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep0", "paths",
-                "nrep", "smoothclear", "sc4", "sc4cls", "cand")
+                "nrep", "smoothclear", "sc4", "sc4cls", "cand", "candlead", "hmobbpso2")
+#: the update's rows, from HMOBBPSO2 before issue 12 (maps and MW problems)
+LEADER_ROWS = ("nrep", "lead3g2", "crowd")
 #: alternatives tried on top of HMOBBPSO2 and dropped
-DROPPED_ROWS = ("nrep", "greedy", "restart20", "mixed", "splice", "init10a200")
+DROPPED_ROWS = ("nrep", "greedy", "restart20", "mixed", "splice", "init10a200", "lead3",
+                "lead5g2")
 #: issue 12's alternatives, tried on the built-in maps and dropped
 ROUTE_DROPPED_ROWS = ("nrep", "smooth", "clear", "detour10", "detour30", "init20", "cand",
                       "blend", "candsnap")
@@ -141,6 +158,31 @@ def run_one(task):
     F = feasible_front(problem, res.X)
     return {"map": name, "row": row, "seed": seed, "wall": wall,
             "n_eval": int(res.algorithm.evaluator.n_eval), "F": F.tolist()}
+
+
+def run_pymoo(task):
+    """One row on a pymoo problem: median-able IGD of the feasible final set (inf if none)."""
+    from pymoo.indicators.igd import IGD
+    from pymoo.optimize import minimize
+    from pymoo.problems import get_problem
+
+    name, row, seed, n_eval = task
+    problem = get_problem(name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = minimize(problem, make(row), ("n_eval", n_eval), seed=seed)
+    F = np.zeros((0, problem.n_obj)) if res.F is None else np.atleast_2d(res.F)
+    igd = float(IGD(problem.pareto_front())(F)) if len(F) else float("inf")
+    return {"problem": name, "row": row, "seed": seed, "igd": igd}
+
+
+def print_pymoo(runs, problems, rows):
+    print("| row | " + " | ".join(problems) + " |")
+    print("|---|" + "---|" * len(problems))
+    for row in rows:
+        med = [np.median([r["igd"] for r in runs if r["problem"] == p and r["row"] == row])
+               for p in problems]
+        print(f"| {ROWS[row][0]} | " + " | ".join(f"{m:.4f}" for m in med) + " |")
 
 
 def repair_stats(name: str, seed: int, n_eval: int = 10000) -> dict:
@@ -237,6 +279,8 @@ def main():
     ap.add_argument("--json", type=Path)
     ap.add_argument("--log", type=Path, help="append every run here as it ends (JSON lines)")
     ap.add_argument("--from-log", action="store_true", help="summarise --log, run nothing")
+    ap.add_argument("--problems", nargs="+",
+                    help="pymoo problems instead of the maps: median IGD per row")
     ap.add_argument("--repair-stats", action="store_true",
                     help="only count what the paper's DE repair does, per map")
     args = ap.parse_args()
@@ -258,6 +302,13 @@ def main():
                   f"| {np.median([x['n_gen'] for x in st]):.0f} |")
         return
     seeds = range(args.seed_start, args.seed_start + args.seeds)
+    if args.problems:
+        tasks = [(p, row, s, args.n_eval) for s in seeds for p in args.problems
+                 for row in args.rows]
+        runs = run_logged(run_pymoo, tasks, args.jobs, args.log) if not args.from_log else \
+            [json.loads(line) for line in args.log.read_text().splitlines() if line]
+        print_pymoo(runs, args.problems, args.rows)
+        return
     tasks = [(m, row, s, args.n_eval) for s in seeds
              for m in args.maps for row in args.rows]
     t0 = time.perf_counter()

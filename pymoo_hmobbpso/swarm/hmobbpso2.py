@@ -7,10 +7,17 @@ because an ablation at equal evaluations showed it helps (``docs/algorithms.md``
 
 - a feasible archive of 100 members (the paper: 10), so the reported front is as large
   as the front users want;
-- leaders drawn uniformly from the archive instead of by a crowding tournament, in which
-  the few infinite-crowding extremes win most picks;
 - a bare-bones update whose spread does not collapse: polynomial mutation ("turbulence")
   of each coordinate with probability ``mutation_rate``;
+- good coordinates passed on: a coordinate not drawn from the
+  Gaussian is the leader's with probability ``p_leader`` (0.3; the paper keeps the
+  personal best's), and the Gaussian is drawn less often (``p_gauss`` 0.2, the paper 0.5).
+  The Gaussian's midpoint of two values lies between their basins; copying moves a
+  coordinate into the leader's basin. On multimodal distance functions (MW2, MW4, MW6)
+  this is what makes the swarm converge;
+- leaders by the paper's crowding tournament: with leader coordinates copied, uniform
+  leaders pull the swarm to the archive's dense parts and leave gaps (MW3, and the
+  cluttered map);
 - for :class:`~pymoo_hmobbpso.PathPlanning`, path-aware local moves of feasible paths
   (shortcuts, string pulling, easing the sharpest turn, moves toward the centres of the
   lines' free intervals, :mod:`pymoo_hmobbpso.swarm.pathmoves`), part of them from the
@@ -33,19 +40,24 @@ are added to ``evaluator.n_eval``; constraint degrees follow pymoo's default rul
 from __future__ import annotations
 
 import sys
+import time
 from typing import Any
 
 import numpy as np
 from pymoo.core.algorithm import Algorithm
 from pymoo.core.population import Population
+from pymoo.core.result import Result
 from pymoo.core.sampling import Sampling
 from pymoo.operators.sampling.rnd import FloatRandomSampling
 
 from pymoo_hmobbpso.checks import check_choice, check_float, check_int, check_probability
 from pymoo_hmobbpso.errors import HMOBBPSOError
-from pymoo_hmobbpso.swarm.archives import archive_selection, binary_tournament
+from pymoo_hmobbpso.swarm.archives import archive_offer, binary_tournament
 from pymoo_hmobbpso.swarm.display import SwarmOutput
-from pymoo_hmobbpso.swarm.domination import constrained_relation
+from pymoo_hmobbpso.swarm.domination import (
+    constrained_relation,
+    constrained_relation_compiled,
+)
 from pymoo_hmobbpso.swarm.engine import run_length, warn_no_feasible
 from pymoo_hmobbpso.swarm.pathclasses import ClassBests
 from pymoo_hmobbpso.swarm.pathmoves import (
@@ -111,19 +123,50 @@ class _Set:
 
 
 def _polynomial_mutation(X, xl, xu, rate, eta, rng):
-    """Deb's polynomial mutation of each coordinate with probability ``rate`` (in the box)."""
+    """Deb's polynomial mutation of each coordinate with probability ``rate`` (in the box).
+
+    Only the mutated coordinates are computed (about one per row at the default rate).
+    """
     do = rng.random(X.shape) < rate
     u = rng.random(X.shape)
     if not do.any():
         return X
-    span = np.where(xu > xl, xu - xl, 1.0)
-    d1, d2 = (X - xl) / span, (xu - X) / span
+    r, c = np.nonzero(do)
+    u = u[r, c]
+    lo_b, hi_b = xl[c], xu[c]
+    span = np.where(hi_b > lo_b, hi_b - lo_b, 1.0)
+    x = X[r, c]
+    d1, d2 = (x - lo_b) / span, (hi_b - x) / span
     p = 1.0 / (eta + 1.0)
     lo = u < 0.5
     v_lo = 2.0 * u + (1.0 - 2.0 * u) * (1.0 - d1) ** (eta + 1.0)
     v_hi = 2.0 * (1.0 - u) + 2.0 * (u - 0.5) * (1.0 - d2) ** (eta + 1.0)
     dq = np.where(lo, np.maximum(v_lo, 0.0) ** p - 1.0, 1.0 - np.maximum(v_hi, 0.0) ** p)
-    return np.clip(np.where(do, X + dq * span, X), xl, xu)
+    X = X.copy()
+    X[r, c] = np.clip(x + dq * span, lo_b, hi_b)
+    return X
+
+
+def _plain_vectorised(problem: Any) -> bool:
+    """Whether ``problem.evaluate(X)`` is pymoo's plain path: ``_evaluate(X, out)`` and a
+    reshape (no elementwise runner, callback, NaN replacement or overridden step)."""
+    from pymoo.core.problem import Problem
+
+    cls = type(problem)
+    return (isinstance(problem, Problem) and not problem.elementwise
+            and problem.callback is None and problem.replace_nan_values_by is None
+            and all(getattr(cls, m) is getattr(Problem, m) for m in (
+                "evaluate", "do", "_evaluate_vectorized", "_format_dict")))
+
+
+def _column(v: Any, n: int, k: int) -> np.ndarray:
+    """An output of ``_evaluate`` as a float (n, k) array, as pymoo formats it (a list of
+    columns is stacked; a value not set is inf)."""
+    if v is None:
+        return np.full((n, k), np.inf)
+    if isinstance(v, list):
+        v = np.column_stack(v)
+    return np.array(v, dtype=float).reshape(n, k)
 
 
 class HMOBBPSO2(Algorithm):
@@ -139,10 +182,15 @@ class HMOBBPSO2(Algorithm):
         Capacity of the infeasible archive that leads the swarm while nothing feasible is
         known (default 10, the paper's).
     leader
-        ``"uniform"`` (default: each particle's leader is a uniformly drawn archive member)
-        or ``"crowding"`` (the paper's binary tournament on crowding distance).
+        ``"crowding"`` (default: the paper's binary tournament on crowding distance) or
+        ``"uniform"`` (each particle's leader is a uniformly drawn archive member).
     p_gauss
-        Per-coordinate probability of the Gaussian draw in the bare-bones update (eq. 13).
+        Per-coordinate probability of the Gaussian draw in the bare-bones update (eq. 13;
+        default 0.2, the paper's 0.5).
+    p_leader
+        Per-coordinate probability that a coordinate not drawn from the Gaussian is the
+        leader's instead of the personal best's (a uniform crossover of the two; default
+        0.3); 0 is the paper's update, which keeps the personal best's.
     mutation_rate
         Per-coordinate probability of polynomial mutation after the update; None (default)
         means 1 / n_var, 0 switches it off.
@@ -199,8 +247,9 @@ class HMOBBPSO2(Algorithm):
         pop_size: int = 50,
         archive_size: int = 100,
         infeasible_archive_size: int = 10,
-        leader: str = "uniform",
-        p_gauss: float = 0.5,
+        leader: str = "crowding",
+        p_gauss: float = 0.2,
+        p_leader: float = 0.3,
         mutation_rate: float | None = None,
         mutation_eta: float = 20.0,
         init_samples: float = 10.0,
@@ -227,6 +276,7 @@ class HMOBBPSO2(Algorithm):
             infeasible_archive_size, "infeasible_archive_size", 1)
         self.leader = check_choice(leader, "leader", LEADERS)
         self.p_gauss = check_probability(p_gauss, "p_gauss")
+        self.p_leader = check_probability(p_leader, "p_leader")
         self.mutation_rate = None if mutation_rate is None else check_probability(
             mutation_rate, "mutation_rate")
         self.mutation_eta = check_float(mutation_eta, "mutation_eta", 0.0, low_open=True)
@@ -281,9 +331,14 @@ class HMOBBPSO2(Algorithm):
 
     @property
     def opt(self) -> Population | None:  # type: ignore[override]
-        """The feasible archive as a Population (the run's result)."""
+        """The feasible archive as a Population (the run's result; built once per archive)."""
         a = self.__dict__.get("_feasible")
-        return None if a is None else a.population()
+        if a is None:
+            return None
+        built = self.__dict__.get("_opt_view")
+        if built is None or built[0] is not a:  # the archive is replaced whenever it changes
+            built = self._opt_view = (a, a.population())
+        return built[1]
 
     @opt.setter
     def opt(self, value: Any) -> None:
@@ -326,6 +381,7 @@ class HMOBBPSO2(Algorithm):
         if not self._paths:
             self._n_local = 0
         self._dims = (n_var, problem.n_obj, problem.n_ieq_constr, problem.n_eq_constr)
+        self._direct = _plain_vectorised(problem)
         empty = _Set.empty(*self._dims)
         self._feasible, self._infeasible = empty, empty.take(slice(0, 0))
 
@@ -499,6 +555,30 @@ class HMOBBPSO2(Algorithm):
     def _set_optimum(self) -> None:
         pass
 
+    def result(self) -> Result:
+        """pymoo's ``Algorithm.result``, with X, F, CV, G, H taken from the archive's arrays.
+
+        pymoo's reads them back individual by individual from ``opt`` (built twice) and
+        computes each CV anew; the values are the same (every member is feasible: CV 0).
+        """
+        res = Result()
+        res.start_time = self.start_time
+        res.end_time = time.time()
+        res.exec_time = res.end_time - res.start_time
+        res.pop, res.archive, res.data = self.pop, self.archive, self.data
+        a = self.__dict__.get("_feasible")
+        X = F = CV = G = H = None
+        res.opt = None
+        if a is not None and len(a):
+            res.opt = self.opt
+            X, F, G, H = (v.copy() for v in (a.X, a.F, a.G, a.H))
+            CV = np.zeros((len(a), 1))
+            if self.problem.n_obj == 1 and len(X) == 1:
+                X, F, CV, G, H = X[0], F[0], CV[0], G[0], H[0]
+        res.X, res.F, res.CV, res.G, res.H = X, F, CV, G, H
+        res.problem, res.history = self.problem, self.history
+        return res
+
     def _finalize(self) -> None:
         if len(self._feasible) == 0:
             warn_no_feasible(self, self._infeasible.cv)
@@ -512,32 +592,49 @@ class HMOBBPSO2(Algorithm):
         n_var, n_obj, n_g, n_h = self._dims
         if len(X) == 0:
             return _Set.empty(n_var, n_obj, n_g, n_h)
-        out = self.problem.evaluate(X, return_values_of=["F", "G", "H"],
-                                    return_as_dictionary=True)
-        F = np.asarray(out["F"], dtype=float).reshape(len(X), n_obj)
-        G = np.asarray(out["G"], dtype=float).reshape(len(X), n_g) if n_g else \
-            np.zeros((len(X), 0))
-        H = np.asarray(out["H"], dtype=float).reshape(len(X), n_h) if n_h else \
-            np.zeros((len(X), 0))
+        out = self._problem_values(X)
+        F = _column(out["F"], len(X), n_obj)
+        G = _column(out["G"], len(X), n_g) if n_g else np.zeros((len(X), 0))
+        H = _column(out["H"], len(X), n_h) if n_h else np.zeros((len(X), 0))
         cv = np.maximum(G, 0.0).sum(axis=1) + np.maximum(np.abs(H) - 1e-4, 0.0).sum(axis=1)
         self.evaluator.n_eval += len(X)
         self.counts[kind] += len(X)
         return _Set(X, F, cv, G, H)
 
+    def _problem_values(self, X: np.ndarray) -> dict:
+        """F, G, H of the rows of X from pymoo's ``Problem.evaluate``, or, for a plain
+        vectorised problem (pymoo's own ``evaluate``, no callback, no NaN replacement), from
+        the problem's ``_evaluate`` directly: what ``evaluate`` calls, without its per-call
+        checks and copies (a sixth of the time outside the evaluations on a map)."""
+        if not self._direct:
+            return self.problem.evaluate(X, return_values_of=["F", "G", "H"],
+                                         return_as_dictionary=True)
+        out: dict = {"F": None, "G": None, "H": None}
+        self.problem._evaluate(X, out)
+        return out
+
     def _update_archives(self, new: _Set) -> None:
-        rng = self.random_state
         feas = new.cv <= 0.0
         if feas.any():
-            merged = self._feasible.concat(new.take(feas))
-            idx, crowding = archive_selection(merged.F, self.archive_size, rng)
-            self._feasible = merged.take(idx)
-            self._feasible.crowding = crowding
+            self._feasible = self._offer(self._feasible, new.take(feas), self.archive_size,
+                                         lambda s: s.F)
         if (~feas).any():
-            merged = self._infeasible.concat(new.take(~feas))
-            idx, crowding = archive_selection(
-                np.column_stack([merged.F, merged.cv]), self.infeasible_archive_size, rng)
-            self._infeasible = merged.take(idx)
-            self._infeasible.crowding = crowding
+            self._infeasible = self._offer(self._infeasible, new.take(~feas),
+                                           self.infeasible_archive_size,
+                                           lambda s: np.column_stack([s.F, s.cv]))
+
+    def _offer(self, archive: _Set, cand: _Set, size: int, space) -> _Set:
+        """The archive after ``cand`` is offered (:func:`archive_offer`: the archive that
+        :func:`archive_selection` of both would give, and no selection at all in the many
+        generations in which a member dominates or equals every candidate)."""
+        got = archive_offer(space(archive), space(cand), size, self.random_state)
+        if got is None:
+            return archive
+        new, idx, crowding = got
+        merged = archive.concat(cand.take(new)) if len(archive) else cand.take(new)
+        out = merged.take(idx)
+        out.crowding = crowding
+        return out
 
     def progress(self) -> float:
         """Share of the run done, from the termination (0 when unknown)."""
@@ -552,6 +649,8 @@ class HMOBBPSO2(Algorithm):
         P, G = self._pbest.X, self.leaders
         gauss = rng.random(P.shape) < self.p_gauss
         sample = rng.normal((P + G) / 2.0, np.abs(P - G))
+        if self.p_leader > 0:  # copied coordinates carry a leader's basin, not a midpoint
+            P = np.where(rng.random(P.shape) < self.p_leader, G, P)
         X = np.clip(np.where(gauss, sample, P), self.xl, self.xu)
         if self._rate > 0:
             X = _polynomial_mutation(X, self.xl, self.xu, self._rate, self.mutation_eta, rng)
@@ -569,7 +668,7 @@ class HMOBBPSO2(Algorithm):
 
     def _update_personal_best(self, moved: np.ndarray) -> None:
         swarm, pbest = self._swarm, self._pbest
-        rel = constrained_relation(swarm.F, swarm.cv, pbest.F, pbest.cv)
+        rel = constrained_relation_compiled(swarm.F, swarm.cv, pbest.F, pbest.cv)
         coin = self.random_state.random(len(rel)) < 0.5
         replace = moved & ((rel > 0) | ((rel == 0) & coin))
         restart = getattr(self, "_restart", None)
