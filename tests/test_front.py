@@ -229,3 +229,59 @@ def test_no_short_run_beats_the_reference(shipped, make):
     F = out["F"][out["G"][:, 0] <= 0]
     assert len(F)
     assert additive_epsilon(ref, F) <= 0.005
+
+
+def test_non_dominated_filter_matches_the_definition():
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        F = rng.integers(0, 5, size=(40, 3)).astype(float)
+        keep = front_module._non_dominated(F)
+        dominated = [np.any(np.all(F <= f, axis=1) & np.any(F < f, axis=1)) for f in F]
+        assert {tuple(F[k]) for k in keep} == {tuple(f) for f, d in zip(F, dominated,
+                                                                       strict=True) if not d}
+        assert len(keep) == len({tuple(F[k]) for k in keep})  # one per distinct value
+
+
+@pytest.mark.parametrize("goal, col", [("turn", 1), ("clearance", 2)])
+def test_refinement_lowers_the_turn_or_raises_the_clearance(goal, col):
+    """A lattice point improved in one bottleneck keeps the other (and its length when
+    asked to), stays collision-free, and is strictly better in its goal."""
+    problem = PathPlanning(small_map(), n_lines=4)
+    lattice = pareto_front_of(problem, resolution=15, refine=False, cache=False)
+    _, d = problem.collisions_and_clearance(lattice.X)
+    better = 0
+    for keep_length in (True, False):
+        for k in range(len(lattice.X)):
+            z = front_module._refine_point(problem, lattice.X[k], lattice.F[k], float(d[k]),
+                                           OBJECTIVES, goal, keep_length=keep_length)
+            if z is None:
+                continue
+            out = problem.evaluate(z[None, :], return_as_dictionary=True)
+            F = out["F"][0]
+            assert out["G"][0, 0] <= 0 and F[col] < lattice.F[k, col]
+            others = [c for c in (0, 1, 2) if c != col and (keep_length or c)]
+            assert np.all(F[others] <= lattice.F[k, others])
+            better += 1
+    assert better >= 3
+
+
+def test_interpolated_candidates_are_feasible_members_of_their_class():
+    problem = PathPlanning(small_map(), n_lines=4)
+    front = pareto_front_of(problem, resolution=15, cache=False)
+    X, F = front_module._interpolated(problem, front.X, front.F_all, [0, 1, 2])
+    assert len(X) > len(front.X)
+    out = problem.evaluate(X, return_as_dictionary=True)
+    assert np.all(out["G"][:, 0] <= 0) and np.array_equal(out["F"], F)
+    # every candidate lies on a segment between two members of one class
+    classes = front_module._classes(problem, np.vstack([front.X, X]))
+    assert len(np.unique(classes)) == len(np.unique(classes[:len(front.X)]))
+
+
+def test_refined_front_goes_below_the_lattice_in_every_objective():
+    """The lattice quantises turns and clearances; the refined front reaches past them."""
+    problem = PathPlanning(small_map(), n_lines=4)
+    lattice = pareto_front_of(problem, resolution=15, refine=False, cache=False)
+    refined = pareto_front_of(problem, resolution=15, cache=False)
+    assert np.all(refined.F.min(axis=0) <= lattice.F.min(axis=0))
+    assert refined.F[:, 0].min() < lattice.F[:, 0].min()
+    assert len(refined) > 2 * len(lattice)

@@ -41,7 +41,7 @@ __all__ = ["FRONT_RESOLUTION", "ParetoFront", "front_cache_dir", "pareto_front_o
 FRONT_RESOLUTION = 100
 
 #: Version of the front algorithm; part of the cache key (bump it when the result changes).
-FRONT_ALGORITHM = 1
+FRONT_ALGORITHM = 2
 
 #: Where the fronts of the built-in maps are shipped (inside the package, so in the wheel).
 SHIPPED_DIR = Path(__file__).with_name("fronts")
@@ -308,54 +308,126 @@ def _full_model(problem: PathModel) -> _ClearanceModel:
     return _MODELS[problem]
 
 
-def _refine_point(problem: PathModel, y: np.ndarray, F3: np.ndarray, d: float,
-                  objectives: tuple[str, ...]) -> np.ndarray | None:
-    """The shortest path of y's homotopy class that keeps its largest turn and clearance.
+_GOALS = ("length", "turn", "clearance")
 
-    SLSQP on the m y' values: minimise length subject to the class's linear side
-    constraints, every turn (theta_0 included) <= its current largest (when smoothness is an
-    objective) and the clearance pieces >= its current clearance (when safety is one), with
-    small margins. Returns the new y' values when the evaluator confirms a feasible path
-    that weakly dominates the old one in the objectives and is shorter, else None.
-    """
-    cor = _corridors(problem)
-    y_full = np.r_[0.0, y, 0.0]
-    sides = cor.sides(y_full)
-    if (sides == 0).any():
-        return None
-    scale = max(1.0, problem.st_length)
+
+def _slack_turns(dx: np.ndarray, m: int, limit: float | None):
+    """The turn constraints on z = (y, t): every turn <= ``limit``, or <= t when None."""
+    def fun(z):
+        vals, jac = _turn_constraints(z[:m], dx, z[m] if limit is None else limit)
+        col = np.ones((len(vals), 1)) if limit is None else np.zeros((len(vals), 1))
+        return vals, np.hstack([jac, col])
+    return _last_call(fun)
+
+
+def _point_program(problem: PathModel, y: np.ndarray, F3: np.ndarray, d: float,
+                   objectives: tuple[str, ...], goal: str, A, b, pieces,
+                   keep_length: bool = True):
+    """Objective, start and constraints of one refinement on z = (y, t) (t a slack)."""
+    m = problem.n_lines
     dx = np.diff(problem.all_x)
-    A, b = cor.linear_constraints(sides, 1e-9 * scale)
-    cons = []
-    if len(b):
-        cons.append({"type": "ineq", "fun": lambda z: A @ z - b, "jac": lambda z: A})
-    if "smoothness" in objectives:
-        limit = np.radians(F3[1]) * (1.0 - 1e-9) - 1e-12
-        turns = _last_call(lambda z: _turn_constraints(z, dx, limit))
+    scale = max(1.0, problem.st_length)
+    zero = np.zeros((len(b), 1))
+    cons = [{"type": "ineq", "fun": lambda z: A @ z[:m] - b,
+             "jac": lambda z: np.hstack([A, zero])}] if len(b) else []
+    S0 = np.radians(F3[1]) * (1.0 - 1e-9) - 1e-12
+    if goal == "turn":
+        turns = _slack_turns(dx, m, None)
+    elif "smoothness" in objectives:
+        turns = _slack_turns(dx, m, S0)
+    else:
+        turns = None
+    if turns is not None:
         cons.append({"type": "ineq", "fun": lambda z: turns(z)[0],
                      "jac": lambda z: turns(z)[1]})
+    if goal != "length" and keep_length:
+        L0 = F3[0] * (1.0 - 1e-12)
+        cons.append({"type": "ineq", "fun": lambda z: L0 - _encoded_length(z[:m], dx),
+                     "jac": lambda z: np.r_[-_encoded_length_grad(z[:m], dx), 0.0]})
+    if pieces is not None:
+        floor = d + 1e-10 * scale  # a hair above: the kernel must confirm >= d
+        t_col = -1.0 if goal == "clearance" else 0.0
+
+        def gap(z):
+            g, J = pieces(z[:m])
+            return (g - (z[m] if goal == "clearance" else floor),
+                    np.hstack([J, np.full((len(g), 1), t_col)]))
+        cons.append({"type": "ineq", "fun": lambda z: gap(z)[0], "jac": lambda z: gap(z)[1]})
+    e = np.zeros(m + 1)
+    if goal == "length":
+        def f(z):
+            return _encoded_length(z[:m], dx)
+
+        def g(z):
+            return np.r_[_encoded_length_grad(z[:m], dx), 0.0]
+    else:
+        sign = 1.0 if goal == "turn" else -1.0
+        e[m] = sign
+
+        def f(z):
+            return sign * z[m]
+
+        def g(z):
+            return e
+    if goal == "length":  # no slack: the program on y alone
+        for c in cons:
+            c["fun"] = _on_y(c["fun"], m)
+            c["jac"] = _on_y(c["jac"], m, jac=True)
+        return _on_y(f, m), _on_y(g, m, jac=True), y.copy(), cons
+    return f, g, np.r_[y, S0 if goal == "turn" else d], cons
+
+
+def _on_y(fn, m: int, jac: bool = False):
+    """``fn`` of z = (y, t) as a function of y (t = 0); a Jacobian loses t's column."""
+    if jac:
+        return lambda y: fn(np.r_[y, 0.0])[..., :m]
+    return lambda y: fn(np.r_[y, 0.0])
+
+
+def _refine_point(problem: PathModel, y: np.ndarray, F3: np.ndarray, d: float,
+                  objectives: tuple[str, ...], goal: str = "length",
+                  keep_length: bool = True) -> np.ndarray | None:
+    """One objective of y improved within its homotopy class, the others kept (SLSQP).
+
+    ``goal="length"``: the shortest path that keeps y's largest turn (theta_0 included,
+    when smoothness is an objective) and clearance (when safety is one). ``"turn"``: the
+    smallest largest turn that keeps its length and clearance. ``"clearance"``: the
+    largest clearance that keeps its length and largest turn. The class's linear side
+    constraints always hold, with small margins. Returns the new y' values when the
+    evaluator confirms a feasible path that weakly dominates the old one in the objectives
+    and is strictly better in the goal, else None.
+    """
+    cor = _corridors(problem)
+    sides = cor.sides(np.r_[0.0, y, 0.0])
+    if (sides == 0).any():
+        return None
+    m = problem.n_lines
+    scale = max(1.0, problem.st_length)
+    A, b = cor.linear_constraints(sides, 1e-9 * scale)
     bounds = list(zip(problem.xl, problem.xu, strict=True))
+    if goal != "length":
+        bounds.append((0.0, np.pi / 2) if goal == "turn" else (0.0, None))
     cols = [_OBJ_INDEX[o] for o in objectives]
-    full = _full_model(problem) if "safety" in objectives and d > 0 else None
-    reach = 1.1 * d + 1e-3 * scale
-    floor = d + 1e-10 * scale  # a hair above: the kernel must confirm >= d
-    for _ in range(3):  # a piece left out may come too close: widen the model and retry
-        extra = list(cons)
-        if full is not None:
-            pieces = _last_call(full.near(y, reach).pieces)
-            extra.append({"type": "ineq", "fun": lambda z, p=pieces: p(z)[0] - floor,
-                          "jac": lambda z, p=pieces: p(z)[1]})
+    col = {"length": 0, "turn": 1, "clearance": 2}[goal]
+    if not keep_length:
+        cols = [c for c in cols if c != 0]
+    full = _full_model(problem) \
+        if "safety" in objectives and (d > 0 or goal == "clearance") else None
+    reach = (2.0 if goal == "clearance" else 1.1) * d + 1e-3 * scale
+    for _ in range(3 if keep_length else 1):  # a piece left out may come too close:
+        # widen the model and retry
+        pieces = None if full is None else _last_call(full.near(y, reach).pieces)
+        f, g, z0, cons = _point_program(problem, y, F3, d, objectives, goal, A, b, pieces,
+                                        keep_length)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            res = minimize(lambda z: _encoded_length(z, dx), y,
-                           jac=lambda z: _encoded_length_grad(z, dx), bounds=bounds,
-                           constraints=extra, method="SLSQP",
+            res = minimize(f, z0, jac=g, bounds=bounds, constraints=cons, method="SLSQP",
                            options={"maxiter": 60, "ftol": 1e-11})
-        z = np.clip(res.x, problem.xl, problem.xu)
+        z = np.clip(res.x[:m], problem.xl, problem.xu)
         if not np.all(np.isfinite(z)):
             return None
         Fz, ok = _evaluate(problem, z[None, :])
-        if ok[0] and np.all(Fz[0, cols] <= F3[cols]) and Fz[0, 0] < F3[0]:
+        if ok[0] and np.all(Fz[0, cols] <= F3[cols]) and Fz[0, col] < F3[col]:
             return z
         if full is None:
             return None
@@ -376,15 +448,37 @@ def _check_objectives(objectives) -> tuple[str, ...]:
     return tuple(sorted(obj, key=_OBJ_INDEX.__getitem__))
 
 
+@njit(cache=True, nogil=True)
+def _first_non_dominated(F):  # pragma: no cover - compiled
+    """Mask of the rows of the lexicographically sorted, distinct F that no earlier row
+    weakly dominates (a later row cannot dominate an earlier one)."""
+    n, k = F.shape
+    keep = np.zeros(n, dtype=np.bool_)
+    kept = np.empty(n, dtype=np.int64)
+    nk = 0
+    for i in range(n):
+        dominated = False
+        for jj in range(nk):
+            j = kept[jj]
+            le = True
+            for c in range(k):
+                if F[j, c] > F[i, c]:
+                    le = False
+                    break
+            if le:
+                dominated = True
+                break
+        if not dominated:
+            keep[i] = True
+            kept[nk] = i
+            nk += 1
+    return keep
+
+
 def _non_dominated(F: np.ndarray) -> np.ndarray:
     """Indices of the non-dominated rows of F (minimisation), one per distinct F value."""
     F, first = np.unique(F, axis=0, return_index=True)  # sorted lexicographically
-    keep = np.ones(len(F), dtype=bool)
-    for i in range(len(F)):
-        if keep[i]:
-            dom = np.all(F[i] <= F, axis=1) & np.any(F[i] < F, axis=1)
-            keep &= ~dom
-    return first[keep]
+    return first[_first_non_dominated(np.ascontiguousarray(F, dtype=float))]
 
 
 def _evaluate(problem: PathModel, X: np.ndarray):
@@ -464,12 +558,86 @@ def _refined(problem: PathModel, X: np.ndarray, F: np.ndarray,
     return np.vstack([X, Xr[take]]), np.vstack([F, Fr[take]])
 
 
+def _classes(problem: PathModel, X: np.ndarray) -> np.ndarray:
+    """A label per row of X: its homotopy class (the sides of every part, per line)."""
+    cor = _corridors(problem)
+    S = np.array([cor.sides(np.r_[0.0, x, 0.0]) for x in X])
+    return np.unique(S, axis=0, return_inverse=True)[1].ravel()
+
+
+def _extended(problem: PathModel, X: np.ndarray, F: np.ndarray, levels: int = 100):
+    """The front's bottleneck extremes per homotopy class (three objectives).
+
+    The lattice's turns come in steps of its headings, so below the smallest largest turn
+    of each clearance the lattice front has no point. The front's safety range is cut into
+    ``levels`` equal bands; per (class, band) its smoothest member is turned as little as
+    possible keeping its clearance (length free). Likewise per (class, band of the
+    smoothness range) its safest member gets the largest clearance keeping its largest
+    turn. Returns the verified new points (X, F).
+    """
+    _, d = problem.collisions_and_clearance(X)
+    cls = _classes(problem, X)
+    out = []
+    for goal, col, other in (("turn", 1, 2), ("clearance", 2, 1)):
+        lo, hi = F[:, other].min(), F[:, other].max()
+        level = np.floor((F[:, other] - lo) / max(hi - lo, 1e-300) * levels)
+        best: dict = {}
+        for k in range(len(X)):
+            key = (cls[k], level[k])
+            if key not in best or F[k, col] < F[best[key], col]:
+                best[key] = k
+        for k in best.values():
+            z = _refine_point(problem, X[k], F[k], float(d[k]), OBJECTIVES, goal,
+                              keep_length=False)
+            if z is not None:
+                out.append(z)
+    if not out:
+        return np.zeros((0, X.shape[1])), np.zeros((0, 3))
+    Xe = np.asarray(out)
+    Fe, ok = _evaluate(problem, Xe)
+    return Xe[ok], Fe[ok]
+
+
+def _interpolated(problem: PathModel, X: np.ndarray, F: np.ndarray, cols: list[int],
+                  delta: float = 0.003, neighbours: int = 8, most: int = 12):
+    """Convex combinations of neighbouring front points of one homotopy class.
+
+    A class is a convex polytope of y' (its side constraints are linear) and the length
+    is convex, so a combination of two members is a member no longer than the combined
+    lengths, with bottlenecks between theirs when the two are close. Each point is joined
+    to its ``neighbours`` nearest points of its class (Chebyshev distance in the front's
+    normalised objectives) by up to ``most`` combinations, one per ``delta`` of distance.
+    Returns the verified candidates (X, F).
+    """
+    from scipy.spatial import cKDTree
+
+    G = F[:, cols]
+    lo, hi = G.min(axis=0), G.max(axis=0)
+    N = (G - lo) / np.where(hi > lo, hi - lo, 1.0)
+    cls = _classes(problem, X)
+    out = []
+    for c in np.unique(cls):
+        idx = np.flatnonzero(cls == c)
+        if len(idx) < 2:
+            continue
+        dist, nb = cKDTree(N[idx]).query(N[idx], k=min(neighbours + 1, len(idx)), p=np.inf)
+        for a, b in zip(*np.nonzero(dist[:, 1:] > delta), strict=True):
+            n = int(min(most, np.ceil(dist[a, b + 1] / delta) - 1))
+            t = np.arange(1, n + 1)[:, None] / (n + 1)
+            out.append((1.0 - t) * X[idx[a]] + t * X[idx[nb[a, b + 1]]])
+    if not out:
+        return np.zeros((0, X.shape[1])), np.zeros((0, 3))
+    Xc = np.concatenate(out)
+    Fc, ok = _evaluate(problem, Xc)
+    return Xc[ok], Fc[ok]
+
+
 def _compute(problem: PathModel, objectives: tuple[str, ...], K: int,
              refine: bool, extra: ParetoFront | None = None, band: int = 0) -> ParetoFront:
     """The front; ``extra`` (the refined three-objective front, for a two-objective one) adds
     candidates: refinement works per homotopy class, so a point refined under both
     bottlenecks may be shorter than the two-objective sweep's point of its level."""
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     cols = [_OBJ_INDEX[o] for o in objectives]
     L = _banded_lattice(problem, K, band) if refine and band else _Lattice.uniform(problem, K)
     X = _lattice_candidates(problem, L, objectives)
@@ -487,11 +655,18 @@ def _compute(problem: PathModel, objectives: tuple[str, ...], K: int,
             X, F = np.vstack([X, extra.X]), np.vstack([F, extra.F_all])
         keep = _non_dominated(F[:, cols])
         X, F = X[keep], F[keep]
+        if len(objectives) == 3:
+            Xe, Fe = _extended(problem, X, F)
+            keep = _non_dominated(np.vstack([F, Fe]))
+            X, F = np.vstack([X, Xe])[keep], np.vstack([F, Fe])[keep]
+        Xi, Fi = _interpolated(problem, X, F, cols)
+        keep = _non_dominated(np.vstack([F, Fi])[:, cols])
+        X, F = np.vstack([X, Xi])[keep], np.vstack([F, Fi])[keep]
     order = np.lexsort(F[:, cols][:, ::-1].T)
     X, F = X[order], F[order]
     return ParetoFront(F=F[:, cols].copy(), X=X.copy(), objectives=objectives, F_all=F.copy(),
                        resolution=K, lattice_points=n_lattice,
-                       seconds=time.perf_counter() - t0)
+                       seconds=time.process_time() - t0)
 
 
 # --------------------------------------------------------------------------- caching
