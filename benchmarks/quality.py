@@ -239,7 +239,7 @@ def tables(all_bounds: list[dict], refs: list[dict], rows: list[dict], n_eval: i
                    f"{_fmt(b['t_safest'], '.3f')} |")
     out += [f"\nReference fronts (pareto_front_of, K = {FRONT_RESOLUTION}); eps = largest "
             "I_eps+(reference, union of all runs), normalised\n",
-            "| map | points | lattice points | s to compute | eps |", "|---|---|---|---|---|"]
+            "| map | points | lattice points | CPU s to compute | eps |", "|---|---|---|---|---|"]
     for r in refs:
         out.append(f"| {r['map']} | {r['points']} | {r['lattice_points']} | "
                    f"{r['seconds']:.1f} | {r['epsilon']:.5f} |")
@@ -263,7 +263,7 @@ def convergence(names: list[str], Ks=(50, 100, 200)) -> str:
     """Points, time, HV and the additive epsilon between K and 2K of each map's front."""
     from pymoo.indicators.hv import HV
 
-    out = ["| map | K | points | s | HV | eps(K, 2K) |", "|---|---|---|---|---|---|"]
+    out = ["| map | K | points | CPU s | HV | eps(K, 2K) |", "|---|---|---|---|---|---|"]
     for name in names:
         problem = PathPlanning(Scenario.builtin(name))
         fronts = {K: pareto_front_of(problem, resolution=K) for K in Ks}

@@ -70,7 +70,8 @@ class ParetoFront:
     lattice_points : int
         Non-dominated lattice paths before refinement.
     seconds : float
-        Time to compute the front (the time of the original computation for a cached one).
+        CPU time (``time.process_time``) of the computation (of the original one, for a
+        cached front).
     source : str
         ``"computed"``, ``"cache"`` (the user cache) or ``"shipped"`` (inside the package).
     """
