@@ -763,8 +763,10 @@ def pareto_front_of(problem: PathModel, objectives=OBJECTIVES,
     refine
         Shorten every lattice point within its homotopy class while keeping its largest
         turn and its clearance (SLSQP), keep the result when the evaluator confirms it,
-        and add the refined shortest and safest encoded paths. ``refine=False`` gives the
-        exact front of the uniform lattice.
+        and add the refined shortest and safest encoded paths; with three objectives also
+        each homotopy class's bottleneck extremes (:func:`_extended`); then convex
+        combinations of neighbouring members of a class (:func:`_interpolated`).
+        ``refine=False`` gives the exact front of the uniform lattice.
     band
         With ``refine``, also put 2 * band + 1 lattice values per line at spacing h / band
         around the refined shortest encoded path (h the lattice spacing), for corridors
