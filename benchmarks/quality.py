@@ -35,6 +35,7 @@ not repeat exactly from run to run; every other row does.
     python benchmarks/quality.py --jobs 2      # everything (heavy), writes benchmarks/results/
     python benchmarks/quality.py --seeds 3 --maps paper-exp1   # a quick look
     python benchmarks/quality.py --convergence
+    python benchmarks/quality.py --log runs.jsonl --from-log   # the tables of the logged runs
 """
 
 from __future__ import annotations
@@ -294,6 +295,9 @@ def main() -> None:
                     help="folder of quality.json and quality.md (default benchmarks/results)")
     ap.add_argument("--log", help="append every finished run to this JSON-lines file and "
                     "skip the runs it already holds (resume)")
+    ap.add_argument("--from-log", action="store_true",
+                    help="score the runs --log holds and run nothing (rows may then have "
+                    "fewer seeds; the feasible column counts them)")
     ap.add_argument("--convergence", action="store_true",
                     help="print the fronts' convergence table (see --ks) and stop")
     ap.add_argument("--ks", nargs="+", type=int, default=[50, 100, 200],
@@ -321,6 +325,10 @@ def main() -> None:
                 in wanted]
         done = {(r["map"], r["algorithm"], r["seed"], r["evals"]) for r in runs}
         tasks = [t for t in tasks if t not in done]
+    if args.from_log:
+        if not args.log:
+            ap.error("--from-log needs --log")
+        tasks = []
     log = open(args.log, "a", encoding="utf-8") if args.log else None
     try:
         if args.jobs > 1:

@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike
 from pymoo.core.indicator import Indicator
 from scipy.spatial import cKDTree
 
+from pymoo_hmobbpso.compiled import cached_njit
 from pymoo_hmobbpso.errors import HMOBBPSOError
 
 __all__ = ["Spacing", "Coverage", "weakly_dominated", "normalised_hv"]
@@ -196,7 +197,23 @@ def hv_ratio(F: ArrayLike, reference: ArrayLike, ref_point: float = REFERENCE_PO
 
     A, R = _normalised(F, reference)
     hv = HV(ref_point=np.full(R.shape[1], float(ref_point)))
-    return float(hv(A)) / float(hv(R)) if len(A) else 0.0
+    return float(hv(A)) / _reference_hv(R, float(ref_point), hv) if len(A) else 0.0
+
+
+_REFERENCE_HV: dict[tuple, float] = {}
+
+
+def _reference_hv(R: np.ndarray, ref_point: float, hv) -> float:
+    """HV of a normalised reference front, remembered by content: an exact front has up to
+    tens of thousands of points, and a benchmark scores thousands of runs against it."""
+    import hashlib
+
+    key = (R.shape, hashlib.sha256(np.ascontiguousarray(R).tobytes()).hexdigest(), ref_point)
+    if key not in _REFERENCE_HV:
+        if len(_REFERENCE_HV) > 32:
+            _REFERENCE_HV.clear()
+        _REFERENCE_HV[key] = float(hv(R))
+    return _REFERENCE_HV[key]
 
 
 def igd_plus(F: ArrayLike, reference: ArrayLike) -> float:
@@ -208,12 +225,47 @@ def igd_plus(F: ArrayLike, reference: ArrayLike) -> float:
     A, R = _normalised(F, reference)
     if not len(A):
         return float("inf")
-    best = np.full(len(R), np.inf)
-    step = max(1, 2**20 // max(1, R.size))
-    for k in range(0, len(A), step):
-        D = np.maximum(A[k:k + step, None, :] - R[None, :, :], 0.0)
-        best = np.minimum(best, np.sqrt((D * D).sum(axis=2)).min(axis=0))
-    return float(best.mean())
+    return float(_igd_plus_kernel(np.ascontiguousarray(A), np.ascontiguousarray(R)))
+
+
+@cached_njit(nogil=True)
+def _igd_plus_kernel(A, R):  # pragma: no cover - compiled
+    """Mean over rows r of R of min over rows a of A of ||max(a - r, 0)||."""
+    total = 0.0
+    for i in range(R.shape[0]):
+        best = np.inf
+        for j in range(A.shape[0]):
+            d = 0.0
+            for k in range(R.shape[1]):
+                v = A[j, k] - R[i, k]
+                if v > 0.0:
+                    d += v * v
+            if d < best:
+                best = d
+        total += np.sqrt(best)
+    return total / R.shape[0]
+
+
+@cached_njit(nogil=True)
+def _epsilon_kernel(A, R):  # pragma: no cover - compiled
+    """max over rows a of A of min over rows r of R of max_k (r_k - a_k); a row of A stops
+    as soon as it cannot raise the maximum found so far."""
+    out = -np.inf
+    for j in range(A.shape[0]):
+        low = np.inf
+        for i in range(R.shape[0]):
+            e = -np.inf
+            for k in range(R.shape[1]):
+                v = R[i, k] - A[j, k]
+                if v > e:
+                    e = v
+            if e < low:
+                low = e
+                if low <= out:
+                    break
+        if low > out:
+            out = low
+    return out
 
 
 def additive_epsilon(reference: ArrayLike, F: ArrayLike) -> float:
@@ -227,12 +279,7 @@ def additive_epsilon(reference: ArrayLike, F: ArrayLike) -> float:
     A, R = _normalised(F, reference)
     if not len(A):
         return float("-inf")
-    out = -np.inf
-    step = max(1, 2**20 // max(1, R.size))
-    for k in range(0, len(A), step):
-        E = (R[None, :, :] - A[k:k + step, None, :]).max(axis=2).min(axis=1)
-        out = max(out, float(E.max()))
-    return out
+    return float(_epsilon_kernel(np.ascontiguousarray(A), np.ascontiguousarray(R)))
 
 
 def front_quality(F: ArrayLike, reference: ArrayLike,
