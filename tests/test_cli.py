@@ -23,6 +23,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 import shapely  # noqa: E402
+from _signals import default_sigint  # noqa: E402
 from shapely.geometry import shape  # noqa: E402
 
 from pymoo_hmobbpso.app import arguments, cli, progress  # noqa: E402
@@ -450,7 +451,8 @@ def test_console_script_and_module(tmp_path):
 def test_ctrl_c_exits_130_without_traceback(tmp_path):
     proc = subprocess.Popen(
         [sys.executable, "-m", "pymoo_hmobbpso", "run", "--n-gen", "1000000", "-o", "o"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env(), cwd=tmp_path)
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env(), cwd=tmp_path,
+        preexec_fn=default_sigint)
     try:
         assert proc.stderr is not None
         ready, _, _ = select.select([proc.stderr], [], [], 120)  # fail, never hang

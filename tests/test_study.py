@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 import pytest
+from _signals import default_sigint
 
 from pymoo_hmobbpso import Scenario, run_study
 from pymoo_hmobbpso.app.cli import main
@@ -230,7 +231,8 @@ def test_a_killed_study_resumes_without_repeating_or_losing_runs(tmp_path):
 
 def test_ctrl_c_stops_cleanly_and_keeps_finished_runs(tmp_path):
     out = tmp_path / "s"
-    proc = subprocess.Popen(_cli(out), stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(_cli(out), stderr=subprocess.PIPE, text=True,
+                            preexec_fn=default_sigint)
     _wait_for_files(out, proc, 2)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)

@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 import pytest
+from _signals import default_sigint
 
 from pymoo_hmobbpso import run_study
 from pymoo_hmobbpso.app.cli import main
@@ -91,7 +92,8 @@ def test_workers_end_when_the_study_is_killed(tmp_path):
 
 def test_ctrl_c_with_two_jobs_keeps_results_and_resume_completes(tmp_path):
     out = tmp_path / "s"
-    proc = subprocess.Popen(_cli(out, 3, 20, 2), stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(_cli(out, 3, 20, 2), stderr=subprocess.PIPE, text=True,
+                            preexec_fn=default_sigint)
     try:
         _wait(lambda: proc.poll() is not None or len(list(out.glob("runs/*/*.json"))) >= 2,
               60, "no run finished")
