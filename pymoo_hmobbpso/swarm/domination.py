@@ -218,39 +218,37 @@ def _not_covered(F_new, F_old):  # pragma: no cover - compiled
     return out
 
 
+@cached_njit(nogil=True, inline="always")
+def _compare(A, a, B, b):  # pragma: no cover - compiled
+    """(no objective of A[a] above B[b]'s, some below): A[a] dominates B[b] iff both."""
+    better = False
+    for d in range(A.shape[1]):
+        if A[a, d] > B[b, d]:
+            return False, False
+        if A[a, d] < B[b, d]:
+            better = True
+    return True, better
+
+
 @cached_njit(nogil=True)
 def _merge_front(F_old, F_new):  # pragma: no cover - compiled
     """_non_dominated(F, _unique_rows(F)) of F = vstack([F_old, F_new]) when F_old is an
     archive (distinct, mutually non-dominated) and no old row dominates or equals a new one:
     only comparisons with new rows can remove anything."""
-    n_old, k = F_old.shape
+    n_old = F_old.shape[0]
     n_new = F_new.shape[0]
     keep = np.ones(n_old + n_new, dtype=np.bool_)
     for j in range(n_new):
         for m in range(n_new):
             if m == j:
                 continue
-            no_worse = True
-            better = False
-            for d in range(k):
-                if F_new[m, d] > F_new[j, d]:
-                    no_worse = False
-                    break
-                if F_new[m, d] < F_new[j, d]:
-                    better = True
+            no_worse, better = _compare(F_new, m, F_new, j)
             if no_worse and (better or m < j):  # dominated, or a later copy of row m
                 keep[n_old + j] = False
                 break
     for i in range(n_old):
         for m in range(n_new):
-            no_worse = True
-            better = False
-            for d in range(k):
-                if F_new[m, d] > F_old[i, d]:
-                    no_worse = False
-                    break
-                if F_new[m, d] < F_old[i, d]:
-                    better = True
+            no_worse, better = _compare(F_new, m, F_old, i)
             if no_worse and better:
                 keep[i] = False
                 break
@@ -260,7 +258,7 @@ def _merge_front(F_old, F_new):  # pragma: no cover - compiled
 @cached_njit(nogil=True)
 def _non_dominated(F, candidate):  # pragma: no cover - compiled
     """Among rows with candidate[i], those no other candidate dominates."""
-    n, k = F.shape
+    n = F.shape[0]
     out = candidate.copy()
     for i in range(n):
         if not candidate[i]:
@@ -268,14 +266,7 @@ def _non_dominated(F, candidate):  # pragma: no cover - compiled
         for j in range(n):
             if j == i or not candidate[j]:
                 continue
-            no_worse = True
-            better = False
-            for d in range(k):
-                if F[j, d] > F[i, d]:
-                    no_worse = False
-                    break
-                if F[j, d] < F[i, d]:
-                    better = True
+            no_worse, better = _compare(F, j, F, i)
             if no_worse and better:
                 out[i] = False
                 break
