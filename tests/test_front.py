@@ -7,6 +7,7 @@ import itertools
 import os
 import warnings
 
+import moocore
 import numpy as np
 import pytest
 from pymoo.algorithms.moo.nsga2 import NSGA2
@@ -116,9 +117,10 @@ def test_shipped_front_points_are_feasible_and_reevaluate_exactly(shipped, name)
     key = front_module._cache_key(problem, OBJECTIVES, FRONT_RESOLUTION, True)
     with np.load(front_module.SHIPPED_DIR / f"{key}.npz") as z:
         assert np.array_equal(z["F"], out["F"]) and np.array_equal(z["X"], front.X)
-    # non-dominated and sorted by length
+    # non-dominated (moocore's test, independent of the package's filters; a repeated row
+    # counts as dominated) and sorted by length
     F = front.F
-    assert not any(np.any(np.all(F <= f, axis=1) & np.any(F < f, axis=1)) for f in F)
+    assert moocore.is_nondominated(F).all()
     assert np.all(np.diff(F[:, 0]) >= 0)
 
 
