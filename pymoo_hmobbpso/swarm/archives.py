@@ -31,13 +31,10 @@ from pymoo.core.survival import Survival
 
 from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.swarm.domination import (
-    _crowding,
     _merge_front,
-    _not_covered,
-    _stable_orders,
-    _truncate,
     crowding_distance,
     non_dominated,
+    not_covered,
     truncate_by_crowding,
     unique_rows,
 )
@@ -63,7 +60,12 @@ def archive_selection(
     if len(F) == 0:
         return np.zeros(0, dtype=int), np.zeros(0)
     cand = np.flatnonzero(unique_rows(F))
-    cand = cand[non_dominated(F[cand])]
+    return _truncated(F, cand[non_dominated(F[cand])], n_keep, random_state)
+
+
+def _truncated(F: np.ndarray, cand: np.ndarray, n_keep: int,
+               random_state: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """The non-dominated candidate rows ``cand`` of F cut to ``n_keep``, and their crowding."""
     cand = cand[truncate_by_crowding(F[cand], n_keep, random_state)]
     return cand, crowding_distance(F[cand])
 
@@ -80,20 +82,13 @@ def archive_offer(
     ``vstack([F_old, F_new])``: newcomers a member covers are dropped by it anyway.
     """
     F_old = np.ascontiguousarray(F_old, dtype=float)
-    F_new = np.ascontiguousarray(F_new, dtype=float)
-    new = np.flatnonzero(_not_covered(F_new, F_old))
+    new = np.flatnonzero(not_covered(F_new, F_old))
     if len(new) == 0:
         return None
-    F_new = np.ascontiguousarray(F_new[new])
+    F_new = np.ascontiguousarray(np.asarray(F_new, dtype=float)[new])
     F = np.concatenate([F_old, F_new]) if len(F_old) else F_new
     cand = np.flatnonzero(_merge_front(F_old, F_new))
-    Fc = np.ascontiguousarray(F[cand])
-    order = _stable_orders(Fc)
-    if len(cand) > n_keep:
-        alive = _truncate(Fc, order, int(n_keep), random_state.random(len(cand)))
-    else:
-        alive = np.ones(len(cand), dtype=np.bool_)
-    return new, cand[alive], _crowding(Fc, order, alive)[alive]
+    return (new, *_truncated(F, cand, n_keep, random_state))
 
 
 def binary_tournament(
