@@ -382,6 +382,10 @@ class HMOBBPSO2(Algorithm):
             self._n_local = 0
         self._dims = (n_var, problem.n_obj, problem.n_ieq_constr, problem.n_eq_constr)
         self._direct = _plain_vectorised(problem)
+        # the lines' free intervals, for the route classes and the detour and clearance moves
+        wants = self.class_moves or (self._n_local and (self.detour or self.clear_moves))
+        self._free = free_intervals(problem) if self._paths and wants else None
+        self._classes = None
         empty = _Set.empty(*self._dims)
         self._feasible, self._infeasible = empty, empty.take(slice(0, 0))
 
@@ -399,9 +403,7 @@ class HMOBBPSO2(Algorithm):
             X = np.vstack([X, np.asarray(more.get("X"), dtype=float)])
         X = np.clip(X, self.xl, self.xu)
         swarm = self._evaluate(X, "swarm")
-        self._classes = None
         if self.class_moves and self._paths:  # the shortest path of each route class
-            self._free = free_intervals(self.problem)
             self._classes = ClassBests(self._free)
             self._classes.offer(swarm.X, swarm.F[:, 0], swarm.cv)
         if len(swarm) > self.pop_size:  # the best N of the samples start the swarm
@@ -473,7 +475,7 @@ class HMOBBPSO2(Algorithm):
             n_arch = n // 2 if len(self._feasible) else 0
         parts, origin = [], []
         n_pb = n - n_arch  # from personal bests; class moves and blends replace archive moves
-        classes = self.__dict__.get("_classes")
+        classes = self._classes
         if classes is not None:  # the last generation's positions, then moves of class bests
             classes.offer(self._swarm.X, self._swarm.F[:, 0], self._swarm.cv)
             n_cls = min(int(round(self.class_moves * n)), n_arch) if len(classes) else 0
@@ -485,10 +487,7 @@ class HMOBBPSO2(Algorithm):
         if n_bl:  # between neighbouring members of the front
             parts.append(blends(self._feasible.X, self._feasible.F, n_bl, rng))
             origin.append(np.full(n_bl, -1))
-        if (self.detour or self.clear_moves) and "_free" not in self.__dict__:
-            self._free = free_intervals(self.problem)
-        extra = (self.splice, self.detour, self.__dict__.get("_free"), self.smooth_moves,
-                 self.clear_moves)
+        extra = (self.splice, self.detour, self._free, self.smooth_moves, self.clear_moves)
         if n_arch:
             A = self._feasible.X
             if self.sparse_moves and len(A) > 1:  # members in sparse regions, by crowding
@@ -511,9 +510,8 @@ class HMOBBPSO2(Algorithm):
 
     def _improve_personal_best(self, origin: np.ndarray, cand: _Set) -> None:
         """A move of a personal best replaces it when it dominates it (IV.B's rule)."""
-        classes = self.__dict__.get("_classes")
-        if classes is not None:
-            classes.offer(cand.X, cand.F[:, 0], cand.cv)
+        if self._classes is not None:
+            self._classes.offer(cand.X, cand.F[:, 0], cand.cv)
         origin = origin[: len(cand)]
         rows = np.flatnonzero(origin >= 0)
         if len(rows) == 0:
