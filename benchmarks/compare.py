@@ -251,7 +251,8 @@ def main():
     ap.add_argument("--n-eval", type=int, default=10000)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--names", nargs="+")
-    ap.add_argument("--family", choices=("seen", "design", "heldout"), default="heldout",
+    ap.add_argument("--family", choices=("seen", "design", "heldout", "fresh"),
+                    default="heldout",
                     help="--part heldout: the generated family (benchmarks/mapgen.py)")
     ap.add_argument("--algos", nargs="+", choices=ALGOS_MAPS)
     ap.add_argument("--seed-start", type=int, default=1)

@@ -10,6 +10,11 @@ generator kinds, with disjoint seeds (``FAMILIES``):
   (``benchmarks/ablation.py --maps design``).
 - ``heldout``: seeds 201-203, run once, after the design is frozen
   (``benchmarks/compare.py --part heldout --family heldout``); never used while designing.
+  It showed a failure (slalom-203: no collision-free path in 10 of 10 runs), so it has been
+  seen since; the unblocking moves that answer it were designed on slaloms 101 and
+  104-112 (``make("slalom", seed)``), not on it.
+- ``fresh``: seeds 301-303, the held-out family of the design with the unblocking and
+  bottleneck moves: run once, after that design was frozen.
 
     python benchmarks/mapgen.py out/ [family]    # writes a family's maps as scenario JSON
 """
@@ -101,7 +106,8 @@ def make(kind: str, seed: int) -> Scenario:
 
 
 #: family -> seeds of each kind (disjoint between families)
-FAMILIES = {"seen": (1, 2, 3), "design": (101, 102, 103), "heldout": (201, 202, 203)}
+FAMILIES = {"seen": (1, 2, 3), "design": (101, 102, 103), "heldout": (201, 202, 203),
+            "fresh": (301, 302, 303)}
 
 
 def names(which: str = "seen") -> list[str]:

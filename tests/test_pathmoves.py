@@ -14,6 +14,7 @@ from pymoo_hmobbpso import HMOBBPSO2, PathPlanning, Scenario
 from pymoo_hmobbpso.swarm.pathclasses import ClassBests, classes_of
 from pymoo_hmobbpso.swarm.pathmoves import (
     PathSampling,
+    away_from_obstacles,
     detours,
     ease_sharpest_turn,
     free_intervals,
@@ -21,6 +22,7 @@ from pymoo_hmobbpso.swarm.pathmoves import (
     random_paths,
     snap_to_free,
     toward_centres,
+    unblocked,
 )
 
 
@@ -98,6 +100,57 @@ def test_moving_toward_interval_centres_never_reduces_room_on_the_lines(clut):
         return r
 
     assert np.all(room(C, k1) >= room(X, k0) - 1e-9)
+
+
+def _clearance(problem, X):
+    """Shapely's distance from each path to the nearest obstacle (the oracle)."""
+    from shapely import LineString, union_all
+
+    blocked = union_all(problem.scenario.effective_polygons)
+    return np.array([LineString(W).distance(blocked) for W in problem.waypoints(X)])
+
+
+@pytest.mark.parametrize("name", ["cluttered", "paper-exp2"])
+def test_moving_the_bottleneck_away_from_its_obstacle_usually_adds_clearance(name):
+    problem = PathPlanning(Scenario.builtin(name))
+    rng = np.random.default_rng(8)
+    iv = free_intervals(problem)
+    X = random_paths(problem, 3000, rng)
+    G = problem.evaluate(X, return_values_of=["G"])[:, 0]
+    X = X[G <= 0][:60]  # collision-free paths, as the moves get them
+    assert len(X) >= 30
+    A = away_from_obstacles(X, problem, iv, rng)
+    moved = np.abs(A - X) > 0
+    assert np.all(moved.sum(axis=1) <= 2)  # the two ends of one segment at most
+    assert moved.any(axis=1).mean() > 0.9
+    rows, cols = np.nonzero(moved)  # the ends of one segment: neighbouring lines
+    for r in np.unique(rows):
+        c = cols[rows == r]
+        assert len(c) == 1 or c[1] - c[0] == 1
+    assert np.array_equal(classes_of(A, iv), classes_of(X, iv))  # within the free intervals
+    d0, d1 = _clearance(problem, X), _clearance(problem, A)
+    assert np.mean(d1 > d0 + 1e-9) > 0.7
+
+
+def test_unblocking_moves_one_end_of_a_colliding_segment_into_a_free_interval(clut):
+    from shapely import LineString, union_all
+
+    rng = np.random.default_rng(9)
+    iv = free_intervals(clut)
+    X = random_paths(clut, 300, rng)
+    G = clut.evaluate(X, return_values_of=["G"])[:, 0]
+    U, hit = unblocked(X, clut, iv, rng)
+    assert np.array_equal(hit, G > 0)  # exactly the colliding paths are moved
+    assert np.array_equal(U[~hit], X[~hit])
+    moved = np.abs(U - X) > 0
+    assert np.all(moved[hit].sum(axis=1) == 1)
+    blocked = union_all(clut.scenario.effective_polygons)
+    for r in np.flatnonzero(hit)[:40]:
+        c = int(np.flatnonzero(moved[r])[0])
+        W = clut.waypoints(X[r])  # the moved waypoint ends a segment that collided
+        segs = [LineString(W[c:c + 2]), LineString(W[c + 1:c + 3])]
+        assert any(s.intersects(blocked) for s in segs)
+        assert classes_of(U[r:r + 1], iv)[0, c] >= 0  # it now stands in a free interval
 
 
 def test_targeted_moves_are_drawn_only_when_asked_for(clut):

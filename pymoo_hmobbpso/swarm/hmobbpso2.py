@@ -259,6 +259,8 @@ class HMOBBPSO2(Algorithm):
         detour: float = 0.0,
         smooth_moves: float = 0.2,
         clear_moves: float = 0.2,
+        away_moves: float = 0.2,
+        unblock_moves: float = 0.9,
         class_moves: float = 0.3,
         sparse_moves: bool = True,
         blend_moves: float = 0.0,
@@ -291,6 +293,8 @@ class HMOBBPSO2(Algorithm):
         self.detour = check_probability(detour, "detour")
         self.smooth_moves = check_probability(smooth_moves, "smooth_moves")
         self.clear_moves = check_probability(clear_moves, "clear_moves")
+        self.away_moves = check_probability(away_moves, "away_moves")
+        self.unblock_moves = check_probability(unblock_moves, "unblock_moves")
         self.class_moves = check_probability(class_moves, "class_moves")
         self.sparse_moves = bool(sparse_moves)
         self.blend_moves = check_probability(blend_moves, "blend_moves")
@@ -487,7 +491,9 @@ class HMOBBPSO2(Algorithm):
         if n_bl:  # between neighbouring members of the front
             parts.append(blends(self._feasible.X, self._feasible.F, n_bl, rng))
             origin.append(np.full(n_bl, -1))
-        extra = (self.splice, self.detour, self._free, self.smooth_moves, self.clear_moves)
+        extra = (self.splice, self.detour, self._free, self.smooth_moves, self.clear_moves,
+                 self.away_moves, self.problem)
+        sources, picks = [], []  # one call of path_moves for every source
         if n_arch:
             A = self._feasible.X
             if self.sparse_moves and len(A) > 1:  # members in sparse regions, by crowding
@@ -495,17 +501,24 @@ class HMOBBPSO2(Algorithm):
                 finite = np.isfinite(c)
                 c = np.where(finite, c, c[finite].max() if finite.any() else 1.0)
                 A = A[binary_tournament(c, n_arch, rng)]
-            L, _ = path_moves(A, n_arch, self.xl, self.xu, rng, *extra)
-            parts.append(L)
-            origin.append(np.full(len(L), -1))
+            sources.append(A)
+            picks.append(rng.integers(len(A), size=n_arch))
         if n_cls:
-            L, _ = path_moves(classes.X, n_cls, self.xl, self.xu, rng, *extra)
-            parts.append(L)
-            origin.append(np.full(len(L), -1))
+            sources.append(classes.X)
+            picks.append(rng.integers(len(classes.X), size=n_cls))
         if n_pb:
-            L, o = path_moves(self._pbest.X, n_pb, self.xl, self.xu, rng, *extra)
+            sources.append(self._pbest.X)
+            picks.append(rng.integers(self.pop_size, size=n_pb))
+        if sources:
+            start = np.cumsum([0] + [len(S) for S in sources])
+            rows = np.concatenate([p + start[i] for i, p in enumerate(picks)])
+            L, _ = path_moves(np.vstack(sources), 0, self.xl, self.xu, rng, *extra,
+                              origin=rows, unblock=self.unblock_moves if n_pb else 0.0)
             parts.append(L)
-            origin.append(o)
+            who = np.full(len(rows), -1)
+            if n_pb:  # moves of personal bests remember whose
+                who[-n_pb:] = picks[-1]
+            origin.append(who)
         return np.vstack(parts), np.concatenate(origin)
 
     def _improve_personal_best(self, origin: np.ndarray, cand: _Set) -> None:

@@ -27,7 +27,8 @@ from pymoo.core.sampling import Sampling
 
 __all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_paths",
            "free_intervals", "snap_to_free", "detours", "blends", "interval_index",
-           "ease_sharpest_turn", "toward_centres", "PathSampling"]
+           "ease_sharpest_turn", "toward_centres", "away_from_obstacles", "unblocked",
+           "FreeIntervals", "PathSampling"]
 
 
 def supports_path_moves(problem: object) -> bool:
@@ -84,10 +85,15 @@ def path_moves(
     intervals: list[np.ndarray] | None = None,
     smooth: float = 0.0,
     clear: float = 0.0,
+    away: float = 0.0,
+    problem=None,
+    origin: np.ndarray | None = None,
+    unblock: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``n`` candidates from the paths ``X`` (n_a, m): (candidates (n, m), origin (n,)).
 
-    Each candidate starts from a row drawn uniformly. With probability ``splice`` it is a
+    Each candidate starts from a row drawn uniformly, or from the rows ``origin`` when
+    given (then ``n`` is ``len(origin)``). With probability ``splice`` it is a
     splice: the row's waypoints up to a random line, another random row's after it (two
     routes joined by one new segment). Otherwise, with equal chance, a shortcut between two
     random waypoints at least two apart, or a pull of a random window with a random share
@@ -95,9 +101,13 @@ def path_moves(
     """
     X = np.atleast_2d(np.asarray(X, dtype=float))
     n_a, m = X.shape
+    if origin is not None:
+        origin = np.asarray(origin, dtype=np.int64)
+        n = len(origin)
     if n <= 0 or n_a == 0 or m == 0:
         return np.zeros((0, m)), np.zeros(0, dtype=int)
-    origin = random_state.integers(n_a, size=n)
+    if origin is None:
+        origin = random_state.integers(n_a, size=n)
     kind = random_state.random(n) < 0.5
     # shortcut ends: i in [0, m - 1], j in [i + 2, m + 1]
     i = random_state.integers(0, m, size=n)
@@ -127,7 +137,92 @@ def path_moves(
         cl = random_state.random(n) < clear
         if cl.any():
             out[cl] = toward_centres(X[origin[cl]], intervals, random_state)
+    if away > 0.0 and intervals is not None and problem is not None:
+        aw = random_state.random(n) < away
+        if aw.any():
+            out[aw] = away_from_obstacles(X[origin[aw]], problem, intervals, random_state)
+    if unblock > 0.0 and intervals is not None and problem is not None:
+        ub = random_state.random(n) < unblock
+        if ub.any():
+            moved, hit = unblocked(X[origin[ub]], problem, intervals, random_state)
+            rows = np.flatnonzero(ub)[hit]
+            out[rows] = moved[hit]
     return np.clip(out, xl, xu), origin
+
+
+def unblocked(X: np.ndarray, problem, intervals: list[np.ndarray],
+              random_state: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Each colliding path with one end of a random colliding segment (not S or T) moved
+    to a random point of a random free interval of its line: (paths, which collided).
+
+    The move for paths that are not yet collision-free: where walls stand between the
+    lines (a slalom), every waypoint can be free while a segment crosses a wall, and only
+    moving that segment's ends lets it pass through the gap. Reads the map's geometry (the
+    compiled collision test of m + 1 segments per path), not the problem's evaluations."""
+    from pymoo_hmobbpso.geometry import path_collisions_and_clearance
+
+    Y = np.array(X, dtype=float)
+    n, m = Y.shape
+    W = problem.waypoints(Y)
+    seg = np.stack([W[:, :-1], W[:, 1:]], axis=2).reshape(-1, 2, 2)
+    cv, _ = path_collisions_and_clearance(seg, problem.scenario.parts, clearance=False)
+    hits = cv.reshape(n, m + 1) > 0
+    hit = hits.any(axis=1)
+    for r in np.flatnonzero(hit):
+        k = random_state.choice(np.flatnonzero(hits[r]))  # segment k: waypoints k, k + 1
+        ends = [c for c in (k - 1, k) if 0 <= c < m]
+        c = ends[random_state.integers(len(ends))]
+        iv = intervals[c]
+        if len(iv):
+            lo, hi = iv[random_state.integers(len(iv))]
+            Y[r, c] = random_state.uniform(lo, hi)
+        else:
+            Y[r, c] = random_state.uniform(problem.xl[c], problem.xu[c])
+    return Y, hit
+
+
+def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
+                        random_state: np.random.Generator, probe: float = 1e-3) -> np.ndarray:
+    """Each path's bottleneck segment (the one nearest to an obstacle, the walls included
+    when they count) moved away from it: its free ends (not S or T) shift together along
+    their lines, to the side on which a small probe shift gives the segment more
+    clearance, by a random share of half the room left in their free intervals. The move
+    for the safety objective, whose value is that one segment's clearance: waypoints in
+    the middle of their intervals can still have a segment that cuts an obstacle's corner
+    between two lines. Reads the map's geometry (the compiled clearance of m + 3 segments
+    per path), not the problem's evaluations."""
+    from pymoo_hmobbpso.geometry import path_collisions_and_clearance
+
+    Y = np.array(X, dtype=float)
+    n, m = Y.shape
+    W = problem.waypoints(Y)  # (n, m + 2, 2): S, the m waypoints, T
+    sc = problem.scenario
+    walls = sc.bounds if problem.wall_clearance else None
+    seg = np.stack([W[:, :-1], W[:, 1:]], axis=2).reshape(-1, 2, 2)
+    _, d = path_collisions_and_clearance(seg, sc.parts, walls=walls)
+    k = np.argmin(d.reshape(n, m + 1), axis=1)  # segment k joins waypoints k and k + 1
+    rows = np.arange(n)
+    free = np.stack([k >= 1, k + 1 <= m], axis=1).astype(float)  # which ends may move
+    h = probe * float(np.mean(problem.xu - problem.xl))
+    shift = (free * h)[:, :, None] * problem.normal  # (n, 2 ends, 2)
+    ends = np.stack([W[rows, k], W[rows, k + 1]], axis=1)
+    _, d_probe = path_collisions_and_clearance(
+        np.concatenate([ends + shift, ends - shift]), sc.parts, walls=walls)
+    up = d_probe[:n] > d_probe[n:]
+    tie = d_probe[:n] == d_probe[n:]
+    up = np.where(tie, random_state.random(n) < 0.5, up)
+    sign = np.where(up, 1.0, -1.0)
+    inside, lo, hi = _interval_bounds(Y, intervals)
+    room = np.where(up[:, None], hi - Y, Y - lo)
+    room = np.where(inside, np.maximum(room, 0.0), h)
+    cols = np.stack([k - 1, k], axis=1)  # the ends' columns in X (-1 or m: S or T)
+    ok = free > 0
+    r_end = np.where(ok, room[rows[:, None], np.clip(cols, 0, m - 1)], np.inf)
+    step = sign * random_state.random(n) * 0.5 * np.min(r_end, axis=1)
+    for e in range(2):
+        sel = ok[:, e]
+        Y[rows[sel], cols[sel, e]] += step[sel]
+    return Y
 
 
 def ease_sharpest_turn(X: np.ndarray, random_state: np.random.Generator) -> np.ndarray:
@@ -147,15 +242,42 @@ def ease_sharpest_turn(X: np.ndarray, random_state: np.random.Generator) -> np.n
     return pull(X, t, np.maximum(c - w, 1), np.minimum(c + w, m2 - 2))
 
 
+class FreeIntervals(list):
+    """The free intervals of each line (a list of (k, 2) arrays, as :func:`free_intervals`
+    returns them), packed once into flat arrays for the compiled lookups: ``lo``, ``hi``
+    (all intervals, line after line) and ``start`` (line j's are ``start[j]:start[j+1]``)."""
+
+    def __init__(self, intervals) -> None:
+        super().__init__(intervals)
+        self.start = np.zeros(len(self) + 1, dtype=np.int64)
+        self.start[1:] = np.cumsum([len(iv) for iv in self])
+        packed = np.vstack([iv for iv in self if len(iv)] or [np.zeros((0, 2))])
+        self.lo = np.ascontiguousarray(packed[:, 0])
+        self.hi = np.ascontiguousarray(packed[:, 1])
+
+
+def _packed(intervals: list[np.ndarray]) -> FreeIntervals:
+    return intervals if isinstance(intervals, FreeIntervals) else FreeIntervals(intervals)
+
+
+def _interval_bounds(X: np.ndarray, intervals: list[np.ndarray]):
+    """Per waypoint of ``X``: whether it stands in a free interval, and that interval's
+    lower and upper ends (the waypoint itself where it does not)."""
+    P = _packed(intervals)
+    k = interval_index(X, P)
+    inside = k >= 0
+    q = np.where(inside, k + P.start[:-1][None, :], 0)
+    if len(P.lo) == 0:
+        return inside, X, X
+    return inside, np.where(inside, P.lo[q], X), np.where(inside, P.hi[q], X)
+
+
 def interval_index(X: np.ndarray, intervals: list[np.ndarray]) -> np.ndarray:
     """Index of the free interval each waypoint of ``X`` (n, m) stands in, -1 on an
     obstacle or a line without intervals: (n, m) integers."""
     X = np.atleast_2d(np.asarray(X, dtype=float))
-    start = np.zeros(len(intervals) + 1, dtype=np.int64)
-    start[1:] = np.cumsum([len(iv) for iv in intervals])
-    packed = np.vstack([iv for iv in intervals if len(iv)] or [np.zeros((0, 2))])
-    return _interval_index(X, np.ascontiguousarray(packed[:, 0]),
-                           np.ascontiguousarray(packed[:, 1]), start)
+    P = _packed(intervals)
+    return _interval_index(X, P.lo, P.hi, P.start)
 
 
 @njit(cache=True, nogil=True)
@@ -184,12 +306,7 @@ def toward_centres(X: np.ndarray, intervals: list[np.ndarray],
     length for clearance, the safety objective. Waypoints on an obstacle stay."""
     Y = np.array(X, dtype=float)
     n, m = Y.shape
-    k = interval_index(Y, intervals)
-    offset = np.concatenate([[0], np.cumsum([len(iv) for iv in intervals])])[:-1]
-    packed = np.vstack([iv for iv in intervals if len(iv)] or [np.zeros((1, 2))])
-    inside = k >= 0
-    q = np.where(inside, k + offset[None, :], 0)
-    lo, hi = packed[q, 0], packed[q, 1]
+    inside, lo, hi = _interval_bounds(Y, intervals)
     centre = np.where(inside, 0.5 * (lo + hi), Y)
     room = np.where(inside, np.minimum(Y - lo, hi - Y), np.inf)
     c = np.argmin(room, axis=1)
@@ -285,7 +402,7 @@ def random_paths(problem, n: int, random_state: np.random.Generator,
     return np.clip(scale * Y, xl, xu)
 
 
-def free_intervals(problem) -> list[np.ndarray]:
+def free_intervals(problem) -> FreeIntervals:
     """For each line of a ``PathPlanning``, its obstacle-free y' intervals: (k, 2) arrays of
     (lo, hi), sorted, each shrunk by 1e-6 of the line's extent so no end touches an obstacle.
 
@@ -311,7 +428,7 @@ def free_intervals(problem) -> list[np.ndarray]:
         margin = 1e-6 * max(hi - lo, 1e-12)
         inner = iv + [margin, -margin]
         out.append(inner[inner[:, 1] > inner[:, 0]])
-    return out
+    return FreeIntervals(out)
 
 
 def snap_to_free(Y: np.ndarray, intervals: list[np.ndarray], random_state: np.random.Generator,
