@@ -20,9 +20,11 @@ because an ablation at equal evaluations showed it helps (``docs/algorithms.md``
   cluttered map);
 - for :class:`~pymoo_hmobbpso.PathPlanning`, path-aware local moves of feasible paths
   (shortcuts, string pulling, easing the sharpest turn, moves toward the centres of the
-  lines' free intervals, :mod:`pymoo_hmobbpso.swarm.pathmoves`), part of them from the
-  shortest path of each route class (:mod:`pymoo_hmobbpso.swarm.pathclasses`); nothing
-  on other problems;
+  lines' free intervals, the segment nearest to an obstacle moved away from it,
+  :mod:`pymoo_hmobbpso.swarm.pathmoves`), part of them from the shortest path of each
+  route class (:mod:`pymoo_hmobbpso.swarm.pathclasses`), and, for paths that still
+  collide, one end of a colliding segment moved into a free interval; nothing on other
+  problems;
 - optional: the DE repair (``repair="paper"`` the paper's, ``"greedy"`` one that keeps a
   mutant only if its constraint degree falls) and restarts of stagnating particles; both
   off by default (see the ablation).
@@ -216,6 +218,13 @@ class HMOBBPSO2(Algorithm):
         a random free point of one line, an easing of the path's sharpest turn, or a move of
         the waypoints nearest to an obstacle toward the centres of their free intervals
         (:mod:`pymoo_hmobbpso.swarm.pathmoves`); defaults 0, 0.2, 0.2.
+    away_moves
+        Share of the path moves that move the path's bottleneck segment (the one nearest to
+        an obstacle) away from it (``pathmoves.away_from_obstacles``; default 0.2).
+    unblock_moves
+        Share of the moves of personal bests (the moves while no feasible path is known)
+        that, for a colliding path, put one end of a random colliding segment at a random
+        point of a free interval of its line (``pathmoves.unblocked``; default 0.9).
     class_moves
         Share of the path moves that start from the shortest known path of a route class
         (:mod:`pymoo_hmobbpso.swarm.pathclasses`) instead of an archive member (default 0.3).
