@@ -22,6 +22,7 @@ from pymoo_hmobbpso.swarm.pathmoves import (
     random_paths,
     snap_to_free,
     toward_centres,
+    toward_smooth_curve,
     unblocked,
 )
 
@@ -151,6 +152,19 @@ def test_unblocking_moves_one_end_of_a_colliding_segment_into_a_free_interval(cl
         segs = [LineString(W[c:c + 2]), LineString(W[c + 1:c + 3])]
         assert any(s.intersects(blocked) for s in segs)
         assert classes_of(U[r:r + 1], iv)[0, c] >= 0  # it now stands in a free interval
+
+
+def test_moves_toward_a_fitted_smooth_curve_keep_smooth_curves_and_smooth_rough_paths(clut):
+    rng = np.random.default_rng(10)
+    x = clut.line_x / clut.st_length
+    a = rng.normal(size=(50, 2)) * 10  # curves of the first two modes: already smooth
+    S = a @ np.sin(np.pi * np.arange(1, 3)[:, None] * x[None, :])
+    assert np.allclose(toward_smooth_curve(S, clut, rng), S)
+    R = S + rng.normal(scale=3.0, size=S.shape)  # rough paths
+    T = toward_smooth_curve(R, clut, rng)
+    d0, d1 = np.linalg.norm(R - S, axis=1), np.linalg.norm(T - S, axis=1)  # L2: a projection
+    assert np.all(d1 <= d0 + 1e-9)  # a share of the way toward the fit, no further
+    assert np.mean(clut.smoothness(T) < clut.smoothness(R)) > 0.8
 
 
 def test_targeted_moves_are_drawn_only_when_asked_for(clut):

@@ -19,8 +19,8 @@ because an ablation at equal evaluations showed it helps (``docs/algorithms.md``
   leaders pull the swarm to the archive's dense parts and leave gaps (MW3, and the
   cluttered map);
 - for :class:`~pymoo_hmobbpso.PathPlanning`, path-aware local moves of feasible paths
-  (shortcuts, string pulling, easing the sharpest turn, moves toward the centres of the
-  lines' free intervals, the segment nearest to an obstacle moved away from it,
+  (shortcuts, string pulling, moves toward a fitted smooth curve, moves toward the
+  centres of the lines' free intervals, the segment nearest to an obstacle moved away from it,
   :mod:`pymoo_hmobbpso.swarm.pathmoves`), part of them from the shortest path of each
   route class (:mod:`pymoo_hmobbpso.swarm.pathclasses`), and, for paths that still
   collide, one end of a colliding segment moved into a free interval; nothing on other
@@ -217,7 +217,11 @@ class HMOBBPSO2(Algorithm):
         Shares of the path moves that are, instead of a shortcut or pull, a detour through
         a random free point of one line, an easing of the path's sharpest turn, or a move of
         the waypoints nearest to an obstacle toward the centres of their free intervals
-        (:mod:`pymoo_hmobbpso.swarm.pathmoves`); defaults 0, 0.2, 0.2.
+        (:mod:`pymoo_hmobbpso.swarm.pathmoves`); defaults 0, 0 (``fit_moves`` replaced
+        it), 0.2.
+    fit_moves
+        Share of the path moves that move a path toward its least-squares fit by a smooth
+        curve of 2-4 sine modes (``pathmoves.toward_smooth_curve``; default 0.2).
     away_moves
         Share of the path moves that move the path's bottleneck segment (the one nearest to
         an obstacle) away from it (``pathmoves.away_from_obstacles``; default 0.2).
@@ -266,10 +270,11 @@ class HMOBBPSO2(Algorithm):
         local_source: str = "archive",
         splice: float = 0.0,
         detour: float = 0.0,
-        smooth_moves: float = 0.2,
+        smooth_moves: float = 0.0,
         clear_moves: float = 0.2,
         away_moves: float = 0.2,
         unblock_moves: float = 0.9,
+        fit_moves: float = 0.2,
         class_moves: float = 0.3,
         sparse_moves: bool = True,
         blend_moves: float = 0.0,
@@ -304,6 +309,7 @@ class HMOBBPSO2(Algorithm):
         self.clear_moves = check_probability(clear_moves, "clear_moves")
         self.away_moves = check_probability(away_moves, "away_moves")
         self.unblock_moves = check_probability(unblock_moves, "unblock_moves")
+        self.fit_moves = check_probability(fit_moves, "fit_moves")
         self.class_moves = check_probability(class_moves, "class_moves")
         self.sparse_moves = bool(sparse_moves)
         self.blend_moves = check_probability(blend_moves, "blend_moves")
@@ -522,7 +528,8 @@ class HMOBBPSO2(Algorithm):
             start = np.cumsum([0] + [len(S) for S in sources])
             rows = np.concatenate([p + start[i] for i, p in enumerate(picks)])
             L, _ = path_moves(np.vstack(sources), 0, self.xl, self.xu, rng, *extra,
-                              origin=rows, unblock=self.unblock_moves if n_pb else 0.0)
+                              origin=rows, unblock=self.unblock_moves if n_pb else 0.0,
+                              fit=self.fit_moves)
             parts.append(L)
             who = np.full(len(rows), -1)
             if n_pb:  # moves of personal bests remember whose

@@ -28,6 +28,7 @@ from pymoo.core.sampling import Sampling
 __all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_paths",
            "free_intervals", "snap_to_free", "detours", "blends", "interval_index",
            "ease_sharpest_turn", "toward_centres", "away_from_obstacles", "unblocked",
+           "toward_smooth_curve",
            "FreeIntervals", "PathSampling"]
 
 
@@ -89,6 +90,7 @@ def path_moves(
     problem=None,
     origin: np.ndarray | None = None,
     unblock: float = 0.0,
+    fit: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``n`` candidates from the paths ``X`` (n_a, m): (candidates (n, m), origin (n,)).
 
@@ -141,6 +143,10 @@ def path_moves(
         aw = random_state.random(n) < away
         if aw.any():
             out[aw] = away_from_obstacles(X[origin[aw]], problem, intervals, random_state)
+    if fit > 0.0 and problem is not None:
+        ft = random_state.random(n) < fit
+        if ft.any():
+            out[ft] = toward_smooth_curve(X[origin[ft]], problem, random_state)
     if unblock > 0.0 and intervals is not None and problem is not None:
         ub = random_state.random(n) < unblock
         if ub.any():
@@ -179,6 +185,26 @@ def unblocked(X: np.ndarray, problem, intervals: list[np.ndarray],
         else:
             Y[r, c] = random_state.uniform(problem.xl[c], problem.xu[c])
     return Y, hit
+
+
+def toward_smooth_curve(X: np.ndarray, problem, random_state: np.random.Generator,
+                        modes: tuple[int, ...] = (2, 3, 4)) -> np.ndarray:
+    """Each path moved a random share of the way toward its least-squares fit by a smooth
+    curve y'(x') = sum_k a_k sin(k pi x' / |ST|), k = 1..K, with K drawn from ``modes``
+    (the curves of :func:`random_paths`, which start and end on ST). A move for the
+    smoothness objective that keeps the path's broad shape: it spreads the turns over the
+    whole path instead of easing one turn and sharpening its neighbours."""
+    Y = np.atleast_2d(np.asarray(X, dtype=float))
+    n, m = Y.shape
+    x = np.asarray(problem.line_x, dtype=float) / problem.st_length
+    K = np.asarray(modes)[random_state.integers(len(modes), size=n)]
+    t = (1.0 - random_state.random(n))[:, None]
+    fitted = np.empty_like(Y)
+    for k in np.unique(K):
+        B = np.sin(np.pi * np.arange(1, min(k, m) + 1)[None, :] * x[:, None])  # (m, k)
+        rows = K == k
+        fitted[rows] = Y[rows] @ (B @ np.linalg.pinv(B)).T  # projection onto the curves
+    return Y + t * (fitted - Y)
 
 
 def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
