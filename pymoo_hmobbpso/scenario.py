@@ -285,6 +285,10 @@ class Scenario:
         out = []
         for poly in self._given:
             g = poly.buffer(self.robot_radius, quad_segs=16) if self.robot_radius > 0 else poly
+            if g.is_empty or g.area < poly.area:
+                # GEOS returns an empty polygon for a radius far below the coordinates'
+                # precision (1e-30 on a 100-unit map): the obstacle, not nothing
+                g = poly
             if g.geom_type == "MultiPolygon":  # cannot happen for a buffer >= 0, kept for safety
                 g = shapely.union_all(list(g.geoms)).convex_hull
             out.append(g if len(poly.interiors) else Polygon(g.exterior))

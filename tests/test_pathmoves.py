@@ -167,6 +167,51 @@ def test_moves_toward_a_fitted_smooth_curve_keep_smooth_curves_and_smooth_rough_
     assert np.mean(clut.smoothness(T) < clut.smoothness(R)) > 0.8
 
 
+def test_fitted_curve_moves_change_paths_on_few_lines_too():
+    sc = Scenario.builtin("cluttered")
+    rng = np.random.default_rng(11)
+    for m in (1, 2, 3, 4):
+        p = PathPlanning(sc, n_lines=m)
+        X = rng.uniform(p.xl, p.xu, size=(40, m))
+        T = toward_smooth_curve(X, p, rng)
+        assert np.all(np.any(np.abs(T - X) > 1e-12, axis=1))  # never the path itself
+
+
+def _slalom():
+    walls = [[[30, 0], [34, 0], [34, 80], [30, 80]], [[50, 20], [54, 20], [54, 100], [50, 100]],
+             [[70, 0], [74, 0], [74, 80], [70, 80]]]
+    return PathPlanning(Scenario([10, 50], [90, 50], walls, name="slalom"))
+
+
+def test_unblocking_moves_start_from_the_personal_best_they_are_credited_to(monkeypatch):
+    """Each move of a colliding personal best changes one waypoint of that very path (the
+    bookkeeping of the single path_moves call over all sources), and the moves read the
+    free intervals even without route classes or centre moves."""
+    from pymoo_hmobbpso.swarm import hmobbpso2 as mod
+
+    seen = []
+    inner = mod.HMOBBPSO2._propose_moves
+
+    def check(self):
+        P, cv = self._pbest.X.copy(), self._pbest.cv.copy()  # as the moves see them
+        L, origin = inner(self)
+        rows = np.flatnonzero(origin >= 0)
+        changed = (np.abs(L[rows] - P[origin[rows]]) > 0).sum(axis=1)
+        seen.append(changed[cv[origin[rows]] > 0])
+        return L, origin
+
+    monkeypatch.setattr(mod.HMOBBPSO2, "_propose_moves", check)
+    algo = HMOBBPSO2(unblock_moves=1.0, class_moves=0.0, clear_moves=0.0, init_samples=1.0,
+                     sampling="random")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = minimize(_slalom(), algo, ("n_eval", 1500), seed=3, copy_algorithm=False)
+    changed = np.concatenate(seen)
+    assert algo._free is not None and len(changed) > 50
+    assert np.all(changed <= 1) and np.mean(changed == 1) > 0.9
+    assert res.algorithm.evaluator.n_eval == 1500
+
+
 def test_targeted_moves_are_drawn_only_when_asked_for(clut):
     X = random_paths(clut, 20, np.random.default_rng(4))
     iv = free_intervals(clut)

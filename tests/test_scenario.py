@@ -170,6 +170,23 @@ def test_robot_radius_inflates_obstacles():
     assert sc.polygons[0].area == pytest.approx(400.0)
 
 
+@pytest.mark.parametrize("radius", [7.5e-137, 1e-30, 1e-300])
+def test_a_radius_below_the_maps_precision_keeps_every_obstacle(radius):
+    # GEOS buffers by such a radius to an empty polygon; the obstacle must stay
+    ring = shapely.Polygon([(20, 20), (80, 20), (80, 80), (20, 80)],
+                           [[(40, 40), (60, 40), (60, 60), (40, 60)]])
+    sc = make(start=(10, 10), target=(90, 10), robot_radius=radius,
+              obstacles=[[(40, 40), (60, 40), (60, 60), (40, 60)], ring])
+    for poly, eff in zip(sc.polygons, sc.effective_polygons, strict=True):
+        assert not eff.is_empty and eff.area >= poly.area
+    assert sc.parts.n_parts >= 2
+    W = np.array([[[10.0, 50.0], [90.0, 50.0]]])  # through the ring and the square
+    from pymoo_hmobbpso.geometry import path_collisions_and_clearance
+
+    cv, _ = path_collisions_and_clearance(W, sc.parts)
+    assert cv[0] > 0
+
+
 def test_inflation_that_closes_a_pocket_fills_it():
     # a box with a 10x10 cavity whose 1-unit mouth closes when inflated by 1
     c = [(20, 20), (40, 20), (40, 29.5), (35, 29.5), (35, 25), (25, 25), (25, 35), (35, 35),

@@ -226,9 +226,15 @@ class HMOBBPSO2(Algorithm):
         Share of the path moves that move the path's bottleneck segment (the one nearest to
         an obstacle) away from it (``pathmoves.away_from_obstacles``; default 0.2).
     unblock_moves
-        Share of the moves of personal bests (the moves while no feasible path is known)
-        that, for a colliding path, put one end of a random colliding segment at a random
-        point of a free interval of its line (``pathmoves.unblocked``; default 0.9).
+        Share of the path moves, in a generation with moves of personal bests (with the
+        default ``local_source``: while no feasible path is known), that, for a colliding
+        path, put one end of a random colliding segment at a random point of a free
+        interval of its line (``pathmoves.unblocked``; default 0.9; a collision-free path
+        keeps its other move).
+
+    The shares of the targeted moves are drawn one after the other for each candidate, a
+    later one replacing an earlier one (centres, bottleneck, fitted curve, unblocking), so
+    with the defaults about 0.13 of the moves are centre moves and 0.16 bottleneck moves.
     class_moves
         Share of the path moves that start from the shortest known path of a route class
         (:mod:`pymoo_hmobbpso.swarm.pathclasses`) instead of an archive member (default 0.3).
@@ -401,8 +407,9 @@ class HMOBBPSO2(Algorithm):
             self._n_local = 0
         self._dims = (n_var, problem.n_obj, problem.n_ieq_constr, problem.n_eq_constr)
         self._direct = _plain_vectorised(problem)
-        # the lines' free intervals, for the route classes and the detour and clearance moves
-        wants = self.class_moves or (self._n_local and (self.detour or self.clear_moves))
+        # the lines' free intervals: for the route classes and the moves that read them
+        wants = self.class_moves or (self._n_local and (
+            self.detour or self.clear_moves or self.away_moves or self.unblock_moves))
         self._free = free_intervals(problem) if self._paths and wants else None
         self._classes = None
         empty = _Set.empty(*self._dims)

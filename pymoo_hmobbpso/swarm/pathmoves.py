@@ -95,11 +95,16 @@ def path_moves(
     """``n`` candidates from the paths ``X`` (n_a, m): (candidates (n, m), origin (n,)).
 
     Each candidate starts from a row drawn uniformly, or from the rows ``origin`` when
-    given (then ``n`` is ``len(origin)``). With probability ``splice`` it is a
-    splice: the row's waypoints up to a random line, another random row's after it (two
-    routes joined by one new segment). Otherwise, with equal chance, a shortcut between two
-    random waypoints at least two apart, or a pull of a random window with a random share
-    in (0, 1]. Results are clipped to the bounds. ``origin`` is the row each came from.
+    given (then ``n`` is ignored: it is ``len(origin)``). With equal chance it is a
+    shortcut between two random waypoints at least two apart, or a pull of a random window
+    with a random share in (0, 1]. With probability ``splice`` it is instead a splice: the
+    row's waypoints up to a random line, another random row's (of all of ``X``) after it.
+    Then, each with its own probability and a later one replacing an earlier one: a detour
+    (``jump``), an easing of the sharpest turn (``smooth``), a move toward the interval
+    centres (``clear``), a bottleneck move (``away``), a move toward a fitted smooth curve
+    (``fit``), and for a colliding source path an unblocking move (``unblock``); the moves
+    that read the map need ``intervals`` and ``problem``. Results are clipped to the
+    bounds. ``origin`` is the row each came from.
     """
     X = np.atleast_2d(np.asarray(X, dtype=float))
     n_a, m = X.shape
@@ -169,8 +174,7 @@ def unblocked(X: np.ndarray, problem, intervals: list[np.ndarray],
 
     Y = np.array(X, dtype=float)
     n, m = Y.shape
-    W = problem.waypoints(Y)
-    seg = np.stack([W[:, :-1], W[:, 1:]], axis=2).reshape(-1, 2, 2)
+    seg, _, _ = _segments(problem, Y)
     cv, _ = path_collisions_and_clearance(seg, problem.scenario.parts, clearance=False)
     hits = cv.reshape(n, m + 1) > 0
     hit = hits.any(axis=1)
@@ -187,13 +191,29 @@ def unblocked(X: np.ndarray, problem, intervals: list[np.ndarray],
     return Y, hit
 
 
+def _segments(problem, Y: np.ndarray):
+    """The m + 1 segments of each path of ``Y`` as two-point polylines ((n (m + 1), 2, 2),
+    row-major by path), the waypoints (n, m + 2, 2) and the walls that count in the
+    clearance (None unless ``wall_clearance``)."""
+    W = problem.waypoints(Y)
+    seg = np.stack([W[:, :-1], W[:, 1:]], axis=2).reshape(-1, 2, 2)
+    return seg, W, (problem.scenario.bounds if problem.wall_clearance else None)
+
+
+def _sine_basis(x: np.ndarray, k: int) -> np.ndarray:
+    """sin(j pi x) for j = 1..k at the line positions ``x`` (shares of |ST|): (len(x), k)."""
+    return np.sin(np.pi * np.arange(1, k + 1)[None, :] * np.asarray(x)[:, None])
+
+
 def toward_smooth_curve(X: np.ndarray, problem, random_state: np.random.Generator,
                         modes: tuple[int, ...] = (2, 3, 4)) -> np.ndarray:
     """Each path moved a random share of the way toward its least-squares fit by a smooth
     curve y'(x') = sum_k a_k sin(k pi x' / |ST|), k = 1..K, with K drawn from ``modes``
     (the curves of :func:`random_paths`, which start and end on ST). A move for the
     smoothness objective that keeps the path's broad shape: it spreads the turns over the
-    whole path instead of easing one turn and sharpening its neighbours."""
+    whole path instead of easing one turn and sharpening its neighbours. K is at most
+    m - 1 (with K = m the fit is the path itself); with one line that leaves no mode, and
+    the move goes toward the straight segment S-T."""
     Y = np.atleast_2d(np.asarray(X, dtype=float))
     n, m = Y.shape
     x = np.asarray(problem.line_x, dtype=float) / problem.st_length
@@ -201,9 +221,10 @@ def toward_smooth_curve(X: np.ndarray, problem, random_state: np.random.Generato
     t = (1.0 - random_state.random(n))[:, None]
     fitted = np.empty_like(Y)
     for k in np.unique(K):
-        B = np.sin(np.pi * np.arange(1, min(k, m) + 1)[None, :] * x[:, None])  # (m, k)
+        # fewer modes than lines, or the fit is the path itself (m <= 4 lines)
+        B = _sine_basis(x, max(min(int(k), m - 1), 0))  # (m, k)
         rows = K == k
-        fitted[rows] = Y[rows] @ (B @ np.linalg.pinv(B)).T  # projection onto the curves
+        fitted[rows] = Y[rows] @ (B @ np.linalg.pinv(B)).T if B.shape[1] else 0.0
     return Y + t * (fitted - Y)
 
 
@@ -221,10 +242,8 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
 
     Y = np.array(X, dtype=float)
     n, m = Y.shape
-    W = problem.waypoints(Y)  # (n, m + 2, 2): S, the m waypoints, T
+    seg, W, walls = _segments(problem, Y)  # W: (n, m + 2, 2), S, the m waypoints, T
     sc = problem.scenario
-    walls = sc.bounds if problem.wall_clearance else None
-    seg = np.stack([W[:, :-1], W[:, 1:]], axis=2).reshape(-1, 2, 2)
     _, d = path_collisions_and_clearance(seg, sc.parts, walls=walls)
     k = np.argmin(d.reshape(n, m + 1), axis=1)  # segment k joins waypoints k and k + 1
     rows = np.arange(n)
@@ -268,13 +287,16 @@ def ease_sharpest_turn(X: np.ndarray, random_state: np.random.Generator) -> np.n
     return pull(X, t, np.maximum(c - w, 1), np.minimum(c + w, m2 - 2))
 
 
-class FreeIntervals(list):
-    """The free intervals of each line (a list of (k, 2) arrays, as :func:`free_intervals`
-    returns them), packed once into flat arrays for the compiled lookups: ``lo``, ``hi``
-    (all intervals, line after line) and ``start`` (line j's are ``start[j]:start[j+1]``)."""
+class FreeIntervals(tuple):
+    """The free intervals of each line (a sequence of (k, 2) arrays, as
+    :func:`free_intervals` returns them), packed once into flat arrays for the compiled
+    lookups: ``lo``, ``hi`` (all intervals, line after line) and ``start`` (line j's are
+    ``start[j]:start[j+1]``). A tuple, so the packing cannot go stale."""
+
+    def __new__(cls, intervals) -> FreeIntervals:
+        return super().__new__(cls, intervals)
 
     def __init__(self, intervals) -> None:
-        super().__init__(intervals)
         self.start = np.zeros(len(self) + 1, dtype=np.int64)
         self.start[1:] = np.cumsum([len(iv) for iv in self])
         packed = np.vstack([iv for iv in self if len(iv)] or [np.zeros((0, 2))])
@@ -424,7 +446,7 @@ def random_paths(problem, n: int, random_state: np.random.Generator,
     scale = half * np.exp(random_state.uniform(np.log(smallest), 0.0, size=(n, 1)))
     k = np.arange(1, n_modes + 1)
     a = random_state.normal(size=(n, n_modes)) / k
-    Y = a @ np.sin(np.pi * k[:, None] * x[None, :])
+    Y = a @ _sine_basis(x, n_modes).T
     return np.clip(scale * Y, xl, xu)
 
 
