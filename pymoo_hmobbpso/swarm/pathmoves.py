@@ -132,27 +132,20 @@ def path_moves(
         after = np.arange(m)[None, :] >= cut[:, None]
         joined = np.where(after, X[partner], X[origin])
         out[sp] = joined[sp]
-    if jump > 0.0 and intervals is not None:
-        jp = random_state.random(n) < jump
-        if jp.any():
-            out[jp] = detours(X[origin[jp]], intervals, random_state)
-    if smooth > 0.0:
-        sm = random_state.random(n) < smooth
-        if sm.any():
-            out[sm] = ease_sharpest_turn(X[origin[sm]], random_state)
-    if clear > 0.0 and intervals is not None:
-        cl = random_state.random(n) < clear
-        if cl.any():
-            out[cl] = toward_centres(X[origin[cl]], intervals, random_state)
-    if away > 0.0 and intervals is not None and problem is not None:
-        aw = random_state.random(n) < away
-        if aw.any():
-            out[aw] = away_from_obstacles(X[origin[aw]], problem, intervals, random_state)
-    if fit > 0.0 and problem is not None:
-        ft = random_state.random(n) < fit
-        if ft.any():
-            out[ft] = toward_smooth_curve(X[origin[ft]], problem, random_state)
-    if unblock > 0.0 and intervals is not None and problem is not None:
+    reads_map = intervals is not None and problem is not None
+    targeted = (  # (share, usable here, move); each later one replaces an earlier one
+        (jump, intervals is not None, lambda S: detours(S, intervals, random_state)),
+        (smooth, True, lambda S: ease_sharpest_turn(S, random_state)),
+        (clear, intervals is not None, lambda S: toward_centres(S, intervals, random_state)),
+        (away, reads_map, lambda S: away_from_obstacles(S, problem, intervals, random_state)),
+        (fit, problem is not None, lambda S: toward_smooth_curve(S, problem, random_state)),
+    )
+    for share, usable, move in targeted:
+        if share > 0.0 and usable:
+            rows = random_state.random(n) < share
+            if rows.any():
+                out[rows] = move(X[origin[rows]])
+    if unblock > 0.0 and reads_map:
         ub = random_state.random(n) < unblock
         if ub.any():
             moved, hit = unblocked(X[origin[ub]], problem, intervals, random_state)
