@@ -133,6 +133,19 @@ def test_moving_the_bottleneck_away_from_its_obstacle_usually_adds_clearance(nam
     assert np.mean(d1 > d0 + 1e-9) > 0.7
 
 
+def test_the_bottleneck_move_also_adds_clearance_when_the_walls_count():
+    problem = PathPlanning(Scenario.builtin("cluttered"), wall_clearance=True)
+    iv = free_intervals(problem)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        X = minimize(problem, HMOBBPSO2(), ("n_eval", 3000), seed=1).X  # real front paths
+    rng = np.random.default_rng(12)
+    A = away_from_obstacles(X, problem, iv, rng)
+    F0 = problem.evaluate(X, return_values_of=["F"])
+    F1, G1 = problem.evaluate(A, return_values_of=["F", "G"])
+    assert np.mean((F1[:, 2] < F0[:, 2]) & (G1[:, 0] <= 0)) > 0.5
+
+
 def test_unblocking_moves_one_end_of_a_colliding_segment_into_a_free_interval(clut):
     from shapely import LineString, union_all
 
