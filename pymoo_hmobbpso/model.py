@@ -146,11 +146,28 @@ class PathModel(Problem):
         theta0 = np.degrees(np.arctan2(np.abs(dy[:, 0]), dx[:, 0]))
         return np.maximum(theta0, turns.max(axis=1) if turns.shape[1] else 0.0)
 
+    @property
+    def walls(self) -> tuple[float, float, float, float] | None:
+        """The workspace box when the walls count in the clearance (``wall_clearance``)."""
+        return self.scenario.bounds if self.wall_clearance else None
+
     def collisions_and_clearance(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Collision degree cv (eq. 2) and minimum clearance d of each path: two (N,) arrays."""
         W = self.waypoints(np.atleast_2d(X))
-        walls = self.scenario.bounds if self.wall_clearance else None
-        return path_collisions_and_clearance(W, self.scenario.parts, walls=walls)
+        return path_collisions_and_clearance(W, self.scenario.parts, walls=self.walls)
+
+    def segment_collisions_and_clearance(
+        self, X: np.ndarray, clearance: bool = True,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Per segment (S-p_1, ..., p_m-T) of each path: obstacles hit and clearance, as
+        :meth:`collisions_and_clearance` counts them for the whole path: two (N, m + 1)
+        arrays (the clearance inf when ``clearance`` is False and the segment is free)."""
+        W = self.waypoints(np.atleast_2d(X))
+        n = W.shape[0]
+        seg = np.stack([W[:, :-1], W[:, 1:]], axis=2).reshape(-1, 2, 2)
+        cv, d = path_collisions_and_clearance(seg, self.scenario.parts, walls=self.walls,
+                                              clearance=clearance)
+        return cv.reshape(n, -1), d.reshape(n, -1)
 
     def check_X(self, X: np.ndarray) -> np.ndarray:
         """``X`` as a finite float array of shape (N, n_lines), else :class:`HMOBBPSOError`.

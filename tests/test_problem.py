@@ -68,6 +68,26 @@ def test_collision_counts_pairs_of_segment_and_obstacle():
     assert G[:, 0].tolist() == [3, 1]
 
 
+@pytest.mark.parametrize("walls", [False, True])
+def test_per_segment_collisions_and_clearance_match_shapely_and_the_whole_path(walls):
+    pb = PathPlanning(Scenario.builtin("cluttered"), wall_clearance=walls)
+    X = np.random.default_rng(4).uniform(pb.xl, pb.xu, size=(25, pb.n_lines)) * 0.3
+    cv, d = pb.segment_collisions_and_clearance(X)
+    assert cv.shape == d.shape == (25, pb.n_lines + 1)
+    cv_path, d_path = pb.collisions_and_clearance(X)
+    assert np.array_equal(cv.sum(axis=1), cv_path) and np.allclose(d.min(axis=1), d_path)
+    blocked = shapely.union_all(pb.scenario.effective_polygons)
+    border = shapely.box(*pb.scenario.bounds).exterior
+    for W, c_row, d_row in zip(pb.waypoints(X), cv, d, strict=True):
+        for s in range(pb.n_lines + 1):
+            seg = shapely.LineString(W[s:s + 2])
+            assert (c_row[s] > 0) == seg.intersects(blocked)
+            if c_row[s] == 0:
+                oracle = min(seg.distance(blocked), seg.distance(border)) if walls else \
+                    seg.distance(blocked)
+                assert d_row[s] == pytest.approx(oracle, abs=1e-9)
+
+
 def test_smoothness_is_the_max_deviation():
     pb = square_problem(n_lines=3)
     X = np.array([[20.0, 20.0, 20.0]])

@@ -70,10 +70,8 @@ class _Lattice:
 
 def _segment_hits(problem: PathModel, y_full: np.ndarray) -> np.ndarray:
     """Kernel check of each segment of one path: (m + 1,) bool, True where it collides."""
-    W = problem.waypoints(y_full[1:-1])
-    cv, _ = path_collisions_and_clearance(np.stack([W[:-1], W[1:]], axis=1),
-                                          problem.scenario.parts, clearance=False)
-    return cv > 0
+    cv, _ = problem.segment_collisions_and_clearance(y_full[1:-1], clearance=False)
+    return cv[0] > 0
 
 
 def _shortest_dp(L: _Lattice, ok: list[np.ndarray]):

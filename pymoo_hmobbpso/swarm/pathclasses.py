@@ -16,15 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from pymoo_hmobbpso.swarm.pathmoves import interval_index
+from pymoo_hmobbpso.swarm.pathmoves import interval_index as classes_of
 
 __all__ = ["ClassBests", "classes_of"]
-
-
-def classes_of(X: np.ndarray, intervals: list[np.ndarray]) -> np.ndarray:
-    """Index of the free interval each waypoint of ``X`` (n, m) stands in, -1 on an
-    obstacle or a line without intervals: (n, m) integers."""
-    return interval_index(X, intervals)
 
 
 class ClassBests:
@@ -64,6 +58,5 @@ class ClassBests:
         allL = np.concatenate([self.length, length])
         order = np.argsort(allL, kind="stable")  # the shortest first, so unique keeps it
         _, first = np.unique(self._codes(keys[order]), return_index=True)
-        keep = order[np.sort(first)]
-        keep = keep[np.argsort(allL[keep], kind="stable")][: self.capacity]
+        keep = order[np.sort(first)][: self.capacity]  # still shortest first
         self.X, self.length, self.keys = allX[keep], allL[keep], keys[keep]

@@ -163,34 +163,26 @@ def unblocked(X: np.ndarray, problem, intervals: list[np.ndarray],
     lines (a slalom), every waypoint can be free while a segment crosses a wall, and only
     moving that segment's ends lets it pass through the gap. Reads the map's geometry (the
     compiled collision test of m + 1 segments per path), not the problem's evaluations."""
-    from pymoo_hmobbpso.geometry import path_collisions_and_clearance
-
     Y = np.array(X, dtype=float)
     n, m = Y.shape
-    seg, _, _ = _segments(problem, Y)
-    cv, _ = path_collisions_and_clearance(seg, problem.scenario.parts, clearance=False)
-    hits = cv.reshape(n, m + 1) > 0
+    cv, _ = problem.segment_collisions_and_clearance(Y, clearance=False)
+    hits = cv > 0
     hit = hits.any(axis=1)
     for r in np.flatnonzero(hit):
         k = random_state.choice(np.flatnonzero(hits[r]))  # segment k: waypoints k, k + 1
         ends = [c for c in (k - 1, k) if 0 <= c < m]
         c = ends[random_state.integers(len(ends))]
-        iv = intervals[c]
-        if len(iv):
-            lo, hi = iv[random_state.integers(len(iv))]
-            Y[r, c] = random_state.uniform(lo, hi)
-        else:
-            Y[r, c] = random_state.uniform(problem.xl[c], problem.xu[c])
+        y = _free_point(intervals[c], random_state)
+        Y[r, c] = random_state.uniform(problem.xl[c], problem.xu[c]) if y is None else y
     return Y, hit
 
 
-def _segments(problem, Y: np.ndarray):
-    """The m + 1 segments of each path of ``Y`` as two-point polylines ((n (m + 1), 2, 2),
-    row-major by path), the waypoints (n, m + 2, 2) and the walls that count in the
-    clearance (None unless ``wall_clearance``)."""
-    W = problem.waypoints(Y)
-    seg = np.stack([W[:, :-1], W[:, 1:]], axis=2).reshape(-1, 2, 2)
-    return seg, W, (problem.scenario.bounds if problem.wall_clearance else None)
+def _free_point(iv: np.ndarray, random_state: np.random.Generator) -> float | None:
+    """A point drawn uniformly in a uniformly drawn interval of ``iv`` (k, 2); None if k = 0."""
+    if len(iv) == 0:
+        return None
+    lo, hi = iv[random_state.integers(len(iv))]
+    return random_state.uniform(lo, hi)
 
 
 def _sine_basis(x: np.ndarray, k: int) -> np.ndarray:
@@ -235,17 +227,17 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
 
     Y = np.array(X, dtype=float)
     n, m = Y.shape
-    seg, W, walls = _segments(problem, Y)  # W: (n, m + 2, 2), S, the m waypoints, T
-    sc = problem.scenario
-    _, d = path_collisions_and_clearance(seg, sc.parts, walls=walls)
-    k = np.argmin(d.reshape(n, m + 1), axis=1)  # segment k joins waypoints k and k + 1
+    _, d = problem.segment_collisions_and_clearance(Y)
+    k = np.argmin(d, axis=1)  # segment k joins waypoints k and k + 1
     rows = np.arange(n)
-    free = np.stack([k >= 1, k + 1 <= m], axis=1).astype(float)  # which ends may move
+    ok = np.stack([k >= 1, k + 1 <= m], axis=1)  # which ends may move (not S or T)
     h = probe * float(np.mean(problem.xu - problem.xl))
-    shift = (free * h)[:, :, None] * problem.normal  # (n, 2 ends, 2)
+    shift = (ok * h)[:, :, None] * problem.normal  # (n, 2 ends, 2)
+    W = problem.waypoints(Y)  # S, the m waypoints, T
     ends = np.stack([W[rows, k], W[rows, k + 1]], axis=1)
     _, d_probe = path_collisions_and_clearance(
-        np.concatenate([ends + shift, ends - shift]), sc.parts, walls=walls)
+        np.concatenate([ends + shift, ends - shift]), problem.scenario.parts,
+        walls=problem.walls)
     up = d_probe[:n] > d_probe[n:]
     tie = d_probe[:n] == d_probe[n:]
     up = np.where(tie, random_state.random(n) < 0.5, up)
@@ -254,7 +246,6 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
     room = np.where(up[:, None], hi - Y, Y - lo)
     room = np.where(inside, np.maximum(room, 0.0), h)
     cols = np.stack([k - 1, k], axis=1)  # the ends' columns in X (-1 or m: S or T)
-    ok = free > 0
     r_end = np.where(ok, room[rows[:, None], np.clip(cols, 0, m - 1)], np.inf)
     step = sign * random_state.random(n) * 0.5 * np.min(r_end, axis=1)
     for e in range(2):
@@ -392,10 +383,9 @@ def detours(X: np.ndarray, intervals: list[np.ndarray],
     m = m2 - 2
     j = random_state.integers(1, m + 1, size=n)
     for r in range(n):
-        iv = intervals[j[r] - 1]
-        if len(iv):
-            lo, hi = iv[random_state.integers(len(iv))]
-            Y[r, j[r]] = random_state.uniform(lo, hi)
+        y = _free_point(intervals[j[r] - 1], random_state)
+        if y is not None:
+            Y[r, j[r]] = y
     i = np.floor(random_state.random(n) * j).astype(np.int64)  # 0 .. j - 1
     k = j + 1 + np.floor(random_state.random(n) * (m + 1 - j)).astype(np.int64)  # j + 1 .. m + 1
     Y = _padded(shortcut(Y[:, 1:-1], i, j))
