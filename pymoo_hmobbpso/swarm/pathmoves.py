@@ -21,6 +21,8 @@ algorithm proposes nothing.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from numba import njit
 from pymoo.core.sampling import Sampling
@@ -207,10 +209,22 @@ def toward_smooth_curve(X: np.ndarray, problem, random_state: np.random.Generato
     fitted = np.empty_like(Y)
     for k in np.unique(K):
         # fewer modes than lines, or the fit is the path itself (m <= 4 lines)
-        B = _sine_basis(x, max(min(int(k), m - 1), 0))  # (m, k)
+        P = _fit_projection(tuple(x.tolist()), max(min(int(k), m - 1), 0))
         rows = K == k
-        fitted[rows] = Y[rows] @ (B @ np.linalg.pinv(B)).T if B.shape[1] else 0.0
+        fitted[rows] = Y[rows] @ P if P is not None else 0.0
     return Y + t * (fitted - Y)
+
+
+@lru_cache(maxsize=64)
+def _fit_projection(x: tuple[float, ...], k: int) -> np.ndarray | None:
+    """The transposed least-squares projection onto the first ``k`` sine modes at the line
+    positions ``x`` (computed once per map and k; None for k = 0), read-only."""
+    B = _sine_basis(np.array(x), k)  # (m, k)
+    if not B.shape[1]:
+        return None
+    P = (B @ np.linalg.pinv(B)).T
+    P.flags.writeable = False
+    return P
 
 
 def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
