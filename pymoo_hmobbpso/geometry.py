@@ -685,18 +685,28 @@ def _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, 
 
 
 @cached_njit(nogil=True)
+def _polyline_cv_dist(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist,
+                     use_index, nbox, child, lo, hi, perm, nown, slack, stamp,
+                     seg0):  # pragma: no cover - compiled
+    """Collision degree and clearance of one polyline Wi (M, 2), by the BVH walk or the
+    scan (the arguments as :func:`_kernel_args` gives them; ``stamp`` and the first
+    segment's id ``seg0`` as :func:`_path_cv_dist_index` reads them). For compiled callers."""
+    if use_index:
+        return _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls,
+                                   want_dist, nbox, child, lo, hi, perm, nown, slack, stamp,
+                                   seg0)
+    return _path_cv_dist(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist)
+
+
+@cached_njit(nogil=True)
 def _paths_kernel(W, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist, cv, dmin,
                   use_index, nbox, child, lo, hi, perm, nown, slack, n_obstacles):
     stamp = np.full(max(n_obstacles, 1), -1, np.int64)
     M = W.shape[1]
     for i in range(W.shape[0]):
-        if use_index:
-            c, d = _path_cv_dist_index(W[i], verts, offsets, owner, bbox, tol, walls, use_walls,
-                                       want_dist, nbox, child, lo, hi, perm, nown, slack, stamp,
-                                       i * M)
-        else:
-            c, d = _path_cv_dist(W[i], verts, offsets, owner, bbox, tol, walls, use_walls,
-                                 want_dist)
+        c, d = _polyline_cv_dist(W[i], verts, offsets, owner, bbox, tol, walls, use_walls,
+                                want_dist, use_index, nbox, child, lo, hi, perm, nown, slack,
+                                stamp, i * M)
         cv[i] = c
         dmin[i] = d
 
@@ -755,11 +765,20 @@ _NO_INDEX = (np.zeros((1, 4)), np.full(1, -1, np.int64), np.zeros(1, np.int64),
 
 
 def _kernel_args(parts: ConvexParts, tol: float | None, index: bool | None) -> tuple:
+    """The obstacles' arrays for the compiled kernels: ((coords, offsets, owner, bbox, tol),
+    (use_index, the BVH's arrays, n_obstacles))."""
     use = parts.uses_index if index is None else bool(index)
     idx = parts.index if use else _NO_INDEX
     t = parts.tol if tol is None else float(tol)
     return (parts.coords, parts.offsets, parts.owner, parts.bbox, t), (use, *idx,
                                                                      max(parts.n_obstacles, 1))
+
+
+def _walls_arg(walls: tuple[float, float, float, float] | None) -> tuple[np.ndarray, bool]:
+    """The walls as the compiled kernels take them: (the box as a float array, whether
+    they count)."""
+    box = walls if walls is not None else (0.0, 0.0, 0.0, 0.0)
+    return np.asarray(box, dtype=np.float64), walls is not None
 
 
 def path_collisions_and_clearance(
@@ -804,9 +823,8 @@ def path_collisions_and_clearance(
     n = W.shape[0]
     cv = np.zeros(n, dtype=np.int64)
     d = np.empty(n, dtype=np.float64)
-    wall_arr = np.asarray(walls if walls is not None else (0.0, 0.0, 0.0, 0.0), dtype=np.float64)
     geo, idx = _kernel_args(parts, tol, index)
-    _paths_kernel(W, *geo, wall_arr, walls is not None, bool(clearance), cv, d, *idx)
+    _paths_kernel(W, *geo, *_walls_arg(walls), bool(clearance), cv, d, *idx)
     return cv, d
 
 
@@ -843,12 +861,11 @@ def evaluate_encoded(
     n = X.shape[0]
     F = np.empty((n, 3))
     cv = np.zeros(n, dtype=np.int64)
-    wall_arr = np.asarray(walls if walls is not None else (0.0, 0.0, 0.0, 0.0), dtype=np.float64)
     f64 = np.float64
     geo, idx = _kernel_args(parts, tol, index)
     _encoded_kernel(X, xs, np.asarray(origin, f64), np.asarray(target, f64),
-                    np.asarray(u, f64), np.asarray(normal, f64), float(alpha), *geo, wall_arr,
-                    walls is not None, F, cv, *idx)
+                    np.asarray(u, f64), np.asarray(normal, f64), float(alpha), *geo,
+                    *_walls_arg(walls), F, cv, *idx)
     return F, cv
 
 

@@ -235,36 +235,21 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
     clearance, by a random share of half the room left in their free intervals. The move
     for the safety objective, whose value is that one segment's clearance: waypoints in
     the middle of their intervals can still have a segment that cuts an obstacle's corner
-    between two lines. Reads the map's geometry (the compiled clearance of m + 3 segments
-    per path), not the problem's evaluations."""
-    from pymoo_hmobbpso.geometry import path_collisions_and_clearance
+    between two lines. Reads the map's geometry (the clearance of m + 3 segments per path,
+    as :meth:`~pymoo_hmobbpso.model.PathModel.segment_collisions_and_clearance` gives it),
+    not the problem's evaluations; one compiled pass over the paths."""
+    from pymoo_hmobbpso.geometry import _kernel_args, _walls_arg
+    from pymoo_hmobbpso.swarm._mapkernels import away
 
     Y = np.array(X, dtype=float)
     n, m = Y.shape
-    _, d = problem.segment_collisions_and_clearance(Y)
-    k = np.argmin(d, axis=1)  # segment k joins waypoints k and k + 1
-    rows = np.arange(n)
-    ok = np.stack([k >= 1, k + 1 <= m], axis=1)  # which ends may move (not S or T)
+    W = np.ascontiguousarray(problem.waypoints(Y))  # S, the m waypoints, T
     h = probe * float(np.mean(problem.xu - problem.xl))
-    shift = (ok * h)[:, :, None] * problem.normal  # (n, 2 ends, 2)
-    W = problem.waypoints(Y)  # S, the m waypoints, T
-    ends = np.stack([W[rows, k], W[rows, k + 1]], axis=1)
-    _, d_probe = path_collisions_and_clearance(
-        np.concatenate([ends + shift, ends - shift]), problem.scenario.parts,
-        walls=problem.walls)
-    up = d_probe[:n] > d_probe[n:]
-    tie = d_probe[:n] == d_probe[n:]
-    up = np.where(tie, random_state.random(n) < 0.5, up)
-    sign = np.where(up, 1.0, -1.0)
-    inside, lo, hi = _interval_bounds(Y, intervals)
-    room = np.where(up[:, None], hi - Y, Y - lo)
-    room = np.where(inside, np.maximum(room, 0.0), h)
-    cols = np.stack([k - 1, k], axis=1)  # the ends' columns in X (-1 or m: S or T)
-    r_end = np.where(ok, room[rows[:, None], np.clip(cols, 0, m - 1)], np.inf)
-    step = sign * random_state.random(n) * 0.5 * np.min(r_end, axis=1)
-    for e in range(2):
-        sel = ok[:, e]
-        Y[rows[sel], cols[sel, e]] += step[sel]
+    tie, share = random_state.random(n), random_state.random(n)
+    P = _packed(intervals)
+    geo, idx = _kernel_args(problem.scenario.parts, None, None)
+    away(Y, W, tie, share, h, np.asarray(problem.normal, dtype=float), P.lo, P.hi, P.start,
+         *geo, *_walls_arg(problem.walls), *idx)
     return Y
 
 
@@ -327,19 +312,25 @@ def interval_index(X: np.ndarray, intervals: list[np.ndarray]) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True)
+def _interval_of(y, lo, hi, q0, q1):  # pragma: no cover - compiled
+    """Index into lo, hi of the interval among q0:q1 (sorted) that holds y, else -1."""
+    k = -1
+    for q in range(q0, q1):  # the last interval with lo <= y
+        if lo[q] <= y:
+            k = q
+        else:
+            break
+    return k if k >= 0 and y <= hi[k] else -1
+
+
+@njit(cache=True, nogil=True)
 def _interval_index(X, lo, hi, start):  # pragma: no cover - compiled
     n, m = X.shape
     out = np.full((n, m), -1, dtype=np.int64)
     for j in range(m):
         for r in range(n):
-            y = X[r, j]
-            k = -1
-            for q in range(start[j], start[j + 1]):  # the last interval with lo <= y
-                if lo[q] <= y:
-                    k = q
-                else:
-                    break
-            if k >= 0 and y <= hi[k]:
+            k = _interval_of(X[r, j], lo, hi, start[j], start[j + 1])
+            if k >= 0:
                 out[r, j] = k - start[j]
     return out
 

@@ -1,0 +1,68 @@
+"""Compiled kernels of the path moves that read the map's geometry.
+
+Kept apart from :mod:`pymoo_hmobbpso.swarm.pathmoves`, which imports this module only when
+such a move runs, so that the swarm's import does not load the geometry (and shapely).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pymoo_hmobbpso.compiled import cached_njit
+from pymoo_hmobbpso.geometry import _polyline_cv_dist
+from pymoo_hmobbpso.swarm.pathmoves import _interval_of
+
+__all__ = ["away"]
+
+
+@cached_njit(nogil=True)
+def away(Y, W, tie, share, h, normal, ivlo, ivhi, ivstart, verts, offsets, owner, bbox, tol,
+         walls, use_walls, use_index, nbox, child, lo, hi, perm, nown, slack,
+         n_obstacles):  # pragma: no cover - compiled
+    """The bottleneck moves of :func:`~pymoo_hmobbpso.swarm.pathmoves.away_from_obstacles`,
+    in place on Y (n, m): W (n, m + 2, 2) are the paths' global waypoints, ``tie`` and
+    ``share`` (n,) the uniform draws that break probe ties and scale the steps, ``h`` the
+    probe shift, ``ivlo``, ``ivhi``, ``ivstart`` the packed free intervals, the rest the
+    obstacles (``geometry._kernel_args``) and walls."""
+    n, m = Y.shape
+    stamp = np.full(max(n_obstacles, 1), -1, np.int64)
+    sid = 0
+    probe = np.empty((2, 2))
+    for r in range(n):
+        k = 0
+        best = np.inf
+        for s in range(m + 1):  # the bottleneck: the first segment of least clearance
+            _, d = _polyline_cv_dist(W[r, s:s + 2], verts, offsets, owner, bbox, tol, walls,
+                                     use_walls, True, use_index, nbox, child, lo, hi, perm,
+                                     nown, slack, stamp, sid)
+            sid += 1
+            if s == 0 or d < best:
+                k, best = s, d
+        d_side = np.empty(2)
+        for side in range(2):  # the ends shifted by +h and by -h along the normal
+            for e in range(2):
+                ok = k >= 1 if e == 0 else k + 1 <= m
+                he = h if ok else 0.0
+                for c in range(2):
+                    v = he * normal[c]
+                    probe[e, c] = W[r, k + e, c] + v if side == 0 else W[r, k + e, c] - v
+            _, d_side[side] = _polyline_cv_dist(probe, verts, offsets, owner, bbox, tol,
+                                                walls, use_walls, True, use_index, nbox, child,
+                                                lo, hi, perm, nown, slack, stamp, sid)
+            sid += 1
+        up = tie[r] < 0.5 if d_side[0] == d_side[1] else d_side[0] > d_side[1]
+        sign = 1.0 if up else -1.0
+        least = np.inf
+        for col in (k - 1, k):  # the ends' columns (-1 or m: S or T, which stay)
+            if 0 <= col < m:
+                y = Y[r, col]
+                q = _interval_of(y, ivlo, ivhi, ivstart[col], ivstart[col + 1])
+                if q >= 0:
+                    room = max(ivhi[q] - y if up else y - ivlo[q], 0.0)
+                else:
+                    room = h
+                least = min(least, room)
+        step = sign * share[r] * 0.5 * least
+        for col in (k - 1, k):
+            if 0 <= col < m:
+                Y[r, col] += step
