@@ -36,13 +36,15 @@ class ClassBests:
         self.X = np.zeros((0, m))
         self.length = np.zeros(0)
         self.keys = np.zeros((0, m), dtype=np.int64)
+        base = max(len(iv) for iv in intervals) + 2 if m else 2
+        #: the mixed radix of the class codes; None when a code would overflow
+        self._radix = None if m * np.log2(base) >= 62 else base ** np.arange(m, dtype=np.int64)
 
     def _codes(self, keys: np.ndarray) -> np.ndarray:
         """One number per class (mixed radix over the lines; rows when it would overflow)."""
-        base = max(len(iv) for iv in self.intervals) + 2 if self.intervals else 2
-        if len(self.intervals) * np.log2(base) >= 62:
+        if self._radix is None:
             return np.unique(keys, axis=0, return_inverse=True)[1].ravel()
-        return (keys + 1) @ (base ** np.arange(len(self.intervals), dtype=np.int64))
+        return (keys + 1) @ self._radix
 
     def __len__(self) -> int:
         return len(self.length)
@@ -53,10 +55,12 @@ class ClassBests:
             return
         X = np.asarray(X, dtype=float)[feas]
         length = np.asarray(length, dtype=float)[feas]
-        keys = np.vstack([self.keys, classes_of(X, self.intervals)])
-        allX = np.vstack([self.X, X])
+        keys = np.concatenate([self.keys, classes_of(X, self.intervals)])
+        allX = np.concatenate([self.X, X])
         allL = np.concatenate([self.length, length])
-        order = np.argsort(allL, kind="stable")  # the shortest first, so unique keeps it
-        _, first = np.unique(self._codes(keys[order]), return_index=True)
-        keep = order[np.sort(first)][: self.capacity]  # still shortest first
+        order = np.argsort(allL, kind="stable")  # the shortest first
+        codes = self._codes(keys[order]).tolist()
+        # each class's first position in that order (a dict filled from the back keeps it)
+        first = sorted(dict(zip(reversed(codes), range(len(codes) - 1, -1, -1))).values())
+        keep = order[first[: self.capacity]]  # still shortest first
         self.X, self.length, self.keys = allX[keep], allL[keep], keys[keep]
