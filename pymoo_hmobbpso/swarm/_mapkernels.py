@@ -16,23 +16,31 @@ __all__ = ["away"]
 
 
 @cached_njit(nogil=True)
-def away(Y, W, tie, share, h, normal, ivlo, ivhi, ivstart, verts, offsets, owner, bbox, tol,
-         walls, use_walls, use_index, nbox, child, lo, hi, perm, nown, slack,
+def away(Y, xs, origin, target, u, normal, tie, share, h, ivlo, ivhi, ivstart, verts, offsets,
+         owner, bbox, tol, walls, use_walls, use_index, nbox, child, lo, hi, perm, nown, slack,
          n_obstacles):  # pragma: no cover - compiled
     """The bottleneck moves of :func:`~pymoo_hmobbpso.swarm.pathmoves.away_from_obstacles`,
-    in place on Y (n, m): W (n, m + 2, 2) are the paths' global waypoints, ``tie`` and
-    ``share`` (n,) the uniform draws that break probe ties and scale the steps, ``h`` the
-    probe shift, ``ivlo``, ``ivhi``, ``ivstart`` the packed free intervals, the rest the
+    in place on Y (n, m): ``xs``, ``origin``, ``target``, ``u``, ``normal`` the problem's
+    frame (its waypoints as ``PathModel.waypoints`` places them), ``tie`` and ``share``
+    (n,) the uniform draws that break probe ties and scale the steps, ``h`` the probe
+    shift, ``ivlo``, ``ivhi``, ``ivstart`` the packed free intervals, the rest the
     obstacles (``geometry._kernel_args``) and walls."""
     n, m = Y.shape
     stamp = np.full(max(n_obstacles, 1), -1, np.int64)
     sid = 0
+    W = np.empty((m + 2, 2))  # one path's global waypoints, S and T included
     probe = np.empty((2, 2))
     for r in range(n):
+        for j in range(m + 2):
+            y = 0.0 if (j == 0 or j == m + 1) else Y[r, j - 1]
+            for c in range(2):
+                W[j, c] = origin[c] + xs[j] * u[c] + y * normal[c]
+        W[0] = origin  # exact endpoints, no rounding from the transform
+        W[m + 1] = target
         k = 0
         best = np.inf
         for s in range(m + 1):  # the bottleneck: the first segment of least clearance
-            _, d = _polyline_cv_dist(W[r, s:s + 2], verts, offsets, owner, bbox, tol, walls,
+            _, d = _polyline_cv_dist(W[s:s + 2], verts, offsets, owner, bbox, tol, walls,
                                      use_walls, True, use_index, nbox, child, lo, hi, perm,
                                      nown, slack, stamp, sid)
             sid += 1
@@ -45,7 +53,7 @@ def away(Y, W, tie, share, h, normal, ivlo, ivhi, ivstart, verts, offsets, owner
                 he = h if ok else 0.0
                 for c in range(2):
                     v = he * normal[c]
-                    probe[e, c] = W[r, k + e, c] + v if side == 0 else W[r, k + e, c] - v
+                    probe[e, c] = W[k + e, c] + v if side == 0 else W[k + e, c] - v
             _, d_side[side] = _polyline_cv_dist(probe, verts, offsets, owner, bbox, tol,
                                                 walls, use_walls, True, use_index, nbox, child,
                                                 lo, hi, perm, nown, slack, stamp, sid)

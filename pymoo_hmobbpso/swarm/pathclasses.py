@@ -61,6 +61,7 @@ class ClassBests:
         order = np.argsort(allL, kind="stable")  # the shortest first
         codes = self._codes(keys[order]).tolist()
         # each class's first position in that order (a dict filled from the back keeps it)
-        first = sorted(dict(zip(reversed(codes), range(len(codes) - 1, -1, -1))).values())
+        back = range(len(codes) - 1, -1, -1)
+        first = sorted(dict(zip(reversed(codes), back, strict=True)).values())
         keep = order[first[: self.capacity]]  # still shortest first
         self.X, self.length, self.keys = allX[keep], allL[keep], keys[keep]

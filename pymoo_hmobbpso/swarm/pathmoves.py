@@ -243,14 +243,21 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
 
     Y = np.array(X, dtype=float)
     n, m = Y.shape
-    W = np.ascontiguousarray(problem.waypoints(Y))  # S, the m waypoints, T
-    h = probe * float(np.mean(problem.xu - problem.xl))
+    h = probe * _mean_extent(np.asarray(problem.xu - problem.xl, dtype=float).tobytes())
     tie, share = random_state.random(n), random_state.random(n)
     P = _packed(intervals)
-    geo, idx = _kernel_args(problem.scenario.parts, None, None)
-    away(Y, W, tie, share, h, np.asarray(problem.normal, dtype=float), P.lo, P.hi, P.start,
-         *geo, *_walls_arg(problem.walls), *idx)
+    sc = problem.scenario
+    frame = tuple(np.asarray(v, dtype=float) for v in (
+        problem.all_x, sc.start, sc.target, problem.u, problem.normal))
+    geo, idx = _kernel_args(sc.parts, None, None)
+    away(Y, *frame, tie, share, h, P.lo, P.hi, P.start, *geo, *_walls_arg(problem.walls), *idx)
     return Y
+
+
+@lru_cache(maxsize=64)
+def _mean_extent(extents: bytes) -> float:
+    """The mean of the lines' extents (their float64 bytes): computed once per map."""
+    return float(np.mean(np.frombuffer(extents)))
 
 
 def ease_sharpest_turn(X: np.ndarray, random_state: np.random.Generator) -> np.ndarray:
