@@ -27,6 +27,8 @@ import numpy as np
 from numba import njit
 from pymoo.core.sampling import Sampling
 
+from pymoo_hmobbpso.compiled import cached_njit
+
 __all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_paths",
            "free_intervals", "snap_to_free", "detours", "blends", "interval_index",
            "ease_sharpest_turn", "toward_centres", "away_from_obstacles", "unblocked",
@@ -298,18 +300,6 @@ def _packed(intervals: list[np.ndarray]) -> FreeIntervals:
     return intervals if isinstance(intervals, FreeIntervals) else FreeIntervals(intervals)
 
 
-def _interval_bounds(X: np.ndarray, intervals: list[np.ndarray]):
-    """Per waypoint of ``X``: whether it stands in a free interval, and that interval's
-    lower and upper ends (the waypoint itself where it does not)."""
-    P = _packed(intervals)
-    k = interval_index(X, P)
-    inside = k >= 0
-    q = np.where(inside, k + P.start[:-1][None, :], 0)
-    if len(P.lo) == 0:
-        return inside, X, X
-    return inside, np.where(inside, P.lo[q], X), np.where(inside, P.hi[q], X)
-
-
 def interval_index(X: np.ndarray, intervals: list[np.ndarray]) -> np.ndarray:
     """Index of the free interval each waypoint of ``X`` (n, m) stands in, -1 on an
     obstacle or a line without intervals: (n, m) integers."""
@@ -318,7 +308,7 @@ def interval_index(X: np.ndarray, intervals: list[np.ndarray]) -> np.ndarray:
     return _interval_index(X, P.lo, P.hi, P.start)
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _interval_of(y, lo, hi, q0, q1):  # pragma: no cover - compiled
     """Index into lo, hi of the interval among q0:q1 (sorted) that holds y, else -1."""
     k = -1
@@ -349,16 +339,32 @@ def toward_centres(X: np.ndarray, intervals: list[np.ndarray],
     move a random share toward the centres of their free intervals: a move that trades
     length for clearance, the safety objective. Waypoints on an obstacle stay."""
     Y = np.array(X, dtype=float)
-    n, m = Y.shape
-    inside, lo, hi = _interval_bounds(Y, intervals)
-    centre = np.where(inside, 0.5 * (lo + hi), Y)
-    room = np.where(inside, np.minimum(Y - lo, hi - Y), np.inf)
-    c = np.argmin(room, axis=1)
+    n = len(Y)
     w = random_state.integers(0, 3, size=n)
-    lines = np.arange(m)[None, :]
-    window = (lines >= (c - w)[:, None]) & (lines <= (c + w)[:, None])
-    t = (1.0 - random_state.random(n))[:, None]
-    return np.where(window, Y + t * (centre - Y), Y)
+    t = 1.0 - random_state.random(n)
+    P = _packed(intervals)
+    _toward_centres(Y, w, t, P.lo, P.hi, P.start)
+    return Y
+
+
+@cached_njit(nogil=True)
+def _toward_centres(Y, w, t, lo, hi, start):  # pragma: no cover - compiled
+    """The moves of :func:`toward_centres`, in place on Y (n, m), for the half-widths ``w``
+    and shares ``t`` (n,)."""
+    n, m = Y.shape
+    q = np.empty(m, dtype=np.int64)
+    for r in range(n):
+        c = 0
+        least = np.inf
+        for j in range(m):  # the first waypoint with the least room to its interval's ends
+            q[j] = _interval_of(Y[r, j], lo, hi, start[j], start[j + 1])
+            room = min(Y[r, j] - lo[q[j]], hi[q[j]] - Y[r, j]) if q[j] >= 0 else np.inf
+            if j == 0 or room < least:
+                c, least = j, room
+        for j in range(max(c - w[r], 0), min(c + w[r], m - 1) + 1):
+            y = Y[r, j]
+            centre = 0.5 * (lo[q[j]] + hi[q[j]]) if q[j] >= 0 else y
+            Y[r, j] = y + t[r] * (centre - y)
 
 
 def blends(X: np.ndarray, F: np.ndarray, n: int,
