@@ -209,9 +209,10 @@ def toward_smooth_curve(X: np.ndarray, problem, random_state: np.random.Generato
     K = np.asarray(modes)[random_state.integers(len(modes), size=n)]
     t = (1.0 - random_state.random(n))[:, None]
     fitted = np.empty_like(Y)
-    for k in np.unique(K):
+    at = tuple(x.tolist())
+    for k in sorted(set(K.tolist())):
         # fewer modes than lines, or the fit is the path itself (m <= 4 lines)
-        P = _fit_projection(tuple(x.tolist()), max(min(int(k), m - 1), 0))
+        P = _fit_projection(at, max(min(k, m - 1), 0))
         rows = K == k
         fitted[rows] = Y[rows] @ P if P is not None else 0.0
     return Y + t * (fitted - Y)
