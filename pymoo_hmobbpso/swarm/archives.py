@@ -31,11 +31,11 @@ from pymoo.core.survival import Survival
 
 from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.swarm.domination import (
-    _merge_front,
-    crowding_distance,
+    _crowding,
+    _offer_front,
+    _stable_orders,
+    _truncate,
     non_dominated,
-    not_covered,
-    truncate_by_crowding,
     unique_rows,
 )
 
@@ -65,9 +65,19 @@ def archive_selection(
 
 def _truncated(F: np.ndarray, cand: np.ndarray, n_keep: int,
                random_state: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    """The non-dominated candidate rows ``cand`` of F cut to ``n_keep``, and their crowding."""
-    cand = cand[truncate_by_crowding(F[cand], n_keep, random_state)]
-    return cand, crowding_distance(F[cand])
+    """The non-dominated candidate rows ``cand`` of F cut to ``n_keep``, and their crowding.
+
+    :func:`~pymoo_hmobbpso.swarm.domination.truncate_by_crowding` and then
+    :func:`~pymoo_hmobbpso.swarm.domination.crowding_distance` of the survivors, sharing one
+    sort of the candidates (a sort restricted to the survivors is theirs: it is stable).
+    """
+    Fc = np.ascontiguousarray(F[cand], dtype=float)
+    order = _stable_orders(Fc)
+    if len(Fc) > n_keep:
+        alive = _truncate(Fc, order, int(n_keep), random_state.random(len(Fc)))
+    else:
+        alive = np.ones(len(Fc), dtype=np.bool_)
+    return cand[alive], _crowding(Fc, order, alive)[alive]
 
 
 def archive_offer(
@@ -82,12 +92,9 @@ def archive_offer(
     ``vstack([F_old, F_new])``: newcomers a member covers are dropped by it anyway.
     """
     F_old = np.ascontiguousarray(F_old, dtype=float)
-    new = np.flatnonzero(not_covered(F_new, F_old))
+    new, F, cand = _offer_front(F_old, np.ascontiguousarray(F_new, dtype=float))
     if len(new) == 0:
         return None
-    F_new = np.ascontiguousarray(np.asarray(F_new, dtype=float)[new])
-    F = np.concatenate([F_old, F_new]) if len(F_old) else F_new
-    cand = np.flatnonzero(_merge_front(F_old, F_new))
     return (new, *_truncated(F, cand, n_keep, random_state))
 
 

@@ -256,6 +256,19 @@ def _merge_front(F_old, F_new):  # pragma: no cover - compiled
 
 
 @cached_njit(nogil=True)
+def _offer_front(F_old, F_new):  # pragma: no cover - compiled
+    """An archive F_old offered F_new: (the new rows no old row dominates or equals, F =
+    F_old and those rows stacked, the rows of F that :func:`_merge_front` keeps)."""
+    fresh = np.nonzero(_not_covered(F_new, F_old))[0]
+    n_old = F_old.shape[0]
+    F = np.empty((n_old + len(fresh), F_new.shape[1]))
+    F[:n_old] = F_old
+    for i in range(len(fresh)):
+        F[n_old + i] = F_new[fresh[i]]
+    return fresh, F, np.nonzero(_merge_front(F_old, F[n_old:]))[0]
+
+
+@cached_njit(nogil=True)
 def _non_dominated(F, candidate):  # pragma: no cover - compiled
     """Among rows with candidate[i], those no other candidate dominates."""
     n = F.shape[0]
