@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pymoo_hmobbpso.compiled import cached_njit
 from pymoo_hmobbpso.swarm.pathmoves import interval_index as classes_of
 
 __all__ = ["ClassBests", "classes_of"]
@@ -36,15 +37,6 @@ class ClassBests:
         self.X = np.zeros((0, m))
         self.length = np.zeros(0)
         self.keys = np.zeros((0, m), dtype=np.int64)
-        base = max(len(iv) for iv in intervals) + 2 if m else 2
-        #: the mixed radix of the class codes; None when a code would overflow
-        self._radix = None if m * np.log2(base) >= 62 else base ** np.arange(m, dtype=np.int64)
-
-    def _codes(self, keys: np.ndarray) -> np.ndarray:
-        """One number per class (mixed radix over the lines; rows when it would overflow)."""
-        if self._radix is None:
-            return np.unique(keys, axis=0, return_inverse=True)[1].ravel()
-        return (keys + 1) @ self._radix
 
     def __len__(self) -> int:
         return len(self.length)
@@ -59,9 +51,30 @@ class ClassBests:
         allX = np.concatenate([self.X, X])
         allL = np.concatenate([self.length, length])
         order = np.argsort(allL, kind="stable")  # the shortest first
-        codes = self._codes(keys[order]).tolist()
-        # each class's first position in that order (a dict filled from the back keeps it)
-        back = range(len(codes) - 1, -1, -1)
-        first = sorted(dict(zip(reversed(codes), back, strict=True)).values())
-        keep = order[first[: self.capacity]]  # still shortest first
+        keep = _first_per_class(keys, order, self.capacity)  # still shortest first
         self.X, self.length, self.keys = allX[keep], allL[keep], keys[keep]
+
+
+@cached_njit(nogil=True)
+def _first_per_class(keys, order, capacity):  # pragma: no cover - compiled
+    """The rows ``order`` visits first for each distinct row of ``keys`` (a class), in
+    that order, at most ``capacity`` of them."""
+    keep = np.empty(min(capacity, len(order)), dtype=np.int64)
+    n = 0
+    for i in order:
+        if n == len(keep):
+            break
+        new = True
+        for q in range(n):  # a class already kept?
+            same = True
+            for j in range(keys.shape[1]):
+                if keys[keep[q], j] != keys[i, j]:
+                    same = False
+                    break
+            if same:
+                new = False
+                break
+        if new:
+            keep[n] = i
+            n += 1
+    return keep[:n]
