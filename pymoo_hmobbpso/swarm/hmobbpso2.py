@@ -83,37 +83,58 @@ REPAIRS = ("none", "paper", "greedy")
 
 
 class _Set:
-    """Rows of X, F, cv and the raw G, H of a set of evaluated solutions (plain arrays)."""
+    """Rows of X, F, cv and the raw G, H of a set of evaluated solutions.
 
-    __slots__ = ("X", "F", "cv", "G", "H", "crowding")
+    The five are column views of one float array ``data`` = [X | F | cv | G | H], so that
+    selecting, stacking or replacing rows is one array operation instead of five.
+    """
+
+    __slots__ = ("data", "X", "F", "cv", "G", "H", "crowding")
 
     def __init__(self, X, F, cv, G, H, crowding=None):
-        self.X, self.F, self.cv, self.G, self.H = X, F, cv, G, H
-        self.crowding = crowding
+        self._view(np.concatenate([X, F, np.reshape(cv, (-1, 1)), G, H], axis=1),
+                   (X.shape[1], F.shape[1], G.shape[1]), crowding)
+
+    def _view(self, data: np.ndarray, widths: tuple[int, int, int], crowding=None) -> None:
+        n_var, n_obj, n_g = widths
+        f, c = n_var, n_var + n_obj
+        self.data, self.crowding = data, crowding
+        self.X, self.F, self.cv = data[:, :f], data[:, f:c], data[:, c]
+        self.G, self.H = data[:, c + 1:c + 1 + n_g], data[:, c + 1 + n_g:]
+
+    def _like(self, data: np.ndarray) -> _Set:
+        """A set of the same columns holding ``data``."""
+        out = _Set.__new__(_Set)
+        out._view(data, (self.X.shape[1], self.F.shape[1], self.G.shape[1]))
+        return out
 
     @classmethod
     def empty(cls, n_var: int, n_obj: int, n_g: int, n_h: int) -> _Set:
-        return cls(np.zeros((0, n_var)), np.zeros((0, n_obj)), np.zeros(0),
-                   np.zeros((0, n_g)), np.zeros((0, n_h)), np.zeros(0))
+        out = cls.__new__(cls)
+        out._view(np.zeros((0, n_var + n_obj + 1 + n_g + n_h)), (n_var, n_obj, n_g),
+                  np.zeros(0))
+        return out
 
     def __len__(self) -> int:
-        return len(self.cv)
+        return len(self.data)
+
+    @property
+    def F_cv(self) -> np.ndarray:
+        """[F | cv] (a view): the space of the infeasible archive."""
+        return self.data[:, self.X.shape[1]:self.X.shape[1] + self.F.shape[1] + 1]
 
     def take(self, idx) -> _Set:
-        return _Set(self.X[idx], self.F[idx], self.cv[idx], self.G[idx], self.H[idx])
+        return self._like(self.data[idx])
 
     def concat(self, other: _Set) -> _Set:
-        return _Set(*(np.concatenate([a, b]) for a, b in (
-            (self.X, other.X), (self.F, other.F), (self.cv, other.cv),
-            (self.G, other.G), (self.H, other.H))))
+        return self._like(np.concatenate([self.data, other.data]))
 
     def put(self, mask: np.ndarray, other: _Set) -> None:
         """Rows at the boolean ``mask`` become ``other``'s, in place."""
-        self.X[mask], self.F[mask], self.cv[mask] = other.X, other.F, other.cv
-        self.G[mask], self.H[mask] = other.G, other.H
+        self.data[mask] = other.data
 
     def copy(self) -> _Set:
-        return _Set(self.X.copy(), self.F.copy(), self.cv.copy(), self.G.copy(), self.H.copy())
+        return self._like(self.data.copy())
 
     def population(self) -> Population:
         if len(self) == 0:
@@ -655,7 +676,7 @@ class HMOBBPSO2(Algorithm):
         if (~feas).any():
             self._infeasible = self._offer(self._infeasible, new.take(~feas),
                                            self.infeasible_archive_size,
-                                           lambda s: np.column_stack([s.F, s.cv]))
+                                           lambda s: s.F_cv)
 
     def _offer(self, archive: _Set, cand: _Set, size: int, space) -> _Set:
         """The archive after ``cand`` is offered (:func:`archive_offer`: the archive that
