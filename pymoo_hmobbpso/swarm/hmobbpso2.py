@@ -438,16 +438,12 @@ class HMOBBPSO2(Algorithm):
 
     def _initialize_infill(self) -> None:
         n_init = max(self.pop_size, self._n_init)
-        pop = self.sampling.do(self.problem, self.pop_size, algorithm=self,
-                               random_state=self.random_state)
-        X = np.asarray(pop.get("X"), dtype=float)
+        X = self._sample(self.sampling, self.pop_size)
         if n_init > self.pop_size:  # the extra samples: planner seeds only in the swarm's N
             planners = sys.modules.get("pymoo_hmobbpso.planners")
             extra = PathSampling() if planners is not None and isinstance(
                 self.sampling, planners.PlannerSampling) else self.sampling
-            more = extra.do(self.problem, n_init - self.pop_size, algorithm=self,
-                            random_state=self.random_state)
-            X = np.vstack([X, np.asarray(more.get("X"), dtype=float)])
+            X = np.vstack([X, self._sample(extra, n_init - self.pop_size)])
         X = np.clip(X, self.xl, self.xu)
         swarm = self._evaluate(X, "swarm")
         if self.class_moves and self._paths:  # the shortest path of each route class
@@ -467,6 +463,18 @@ class HMOBBPSO2(Algorithm):
         self._update_archives(swarm)
         self._select_leaders()
         return None
+
+    def _sample(self, sampling: Sampling, n: int) -> np.ndarray:
+        """X of ``n`` samples, as ``sampling.do(...).get("X")`` gives them; without the
+        Population that pymoo's ``Sampling.do`` builds around the array when the sampling
+        keeps that ``do`` and its ``_do`` returns rows."""
+        kwargs = {"algorithm": self, "random_state": self.random_state}
+        if type(sampling).do is Sampling.do:
+            X = sampling._do(self.problem, n, **kwargs)
+            if isinstance(X, np.ndarray) and X.ndim == 2:
+                return np.asarray(X, dtype=float)
+            return np.asarray(Population.new("X", X).get("X"), dtype=float)
+        return np.asarray(sampling.do(self.problem, n, **kwargs).get("X"), dtype=float)
 
     def _best_rows(self, s: _Set, n: int) -> np.ndarray:
         """The n best rows: feasible by non-dominated rank, then infeasible by cv; random ties."""
