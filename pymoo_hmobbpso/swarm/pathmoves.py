@@ -24,7 +24,6 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-from numba import njit
 from pymoo.core.sampling import Sampling
 
 from pymoo_hmobbpso.compiled import cached_njit
@@ -119,16 +118,16 @@ def path_moves(
         return np.zeros((0, m)), np.zeros(0, dtype=int)
     if origin is None:
         origin = random_state.integers(n_a, size=n)
-    kind = random_state.random(n) < 0.5
-    # shortcut ends: i in [0, m - 1], j in [i + 2, m + 1]
+    kind = random_state.random(n)  # a shortcut below 0.5, else a pull
+    # shortcut ends: i in [0, m - 1], j in [i + 2, m + 1] (from a uniform draw)
     i = random_state.integers(0, m, size=n)
-    j = np.minimum(i + 2 + np.floor(random_state.random(n) * (m - i)).astype(np.int64), m + 1)
-    # pull window and share in (0, 1]
+    u = random_state.random(n)
+    # pull window: lines a, b in either order, and share in (0, 1]
     a = random_state.integers(1, m + 1, size=n)
     b = random_state.integers(1, m + 1, size=n)
     t = 1.0 - random_state.random(n)
-    out = _moves(X, origin, kind, i, j, np.minimum(a, b), np.maximum(a, b), t,
-                 np.asarray(xl, dtype=float), np.asarray(xu, dtype=float))
+    out = _moves(X, origin, kind, i, u, a, b, t, np.asarray(xl, dtype=float),
+                 np.asarray(xu, dtype=float))
     if splice > 0.0 and n_a > 1:
         sp = random_state.random(n) < splice
         partner = random_state.integers(n_a, size=n)
@@ -321,7 +320,7 @@ def _interval_of(y, lo, hi, q0, q1):  # pragma: no cover - compiled
     return k if k >= 0 and y <= hi[k] else -1
 
 
-@njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _interval_index(X, lo, hi, start):  # pragma: no cover - compiled
     n, m = X.shape
     out = np.full((n, m), -1, dtype=np.int64)
@@ -411,9 +410,11 @@ def detours(X: np.ndarray, intervals: list[np.ndarray],
     return shortcut(Y[:, 1:-1], j, k)
 
 
-@njit(cache=True, nogil=True)
-def _moves(X, origin, kind, i, j, lo, hi, t, xl, xu):  # pragma: no cover - compiled
-    """The candidates of :func:`path_moves` (the same arithmetic as shortcut / pull)."""
+@cached_njit(nogil=True)
+def _moves(X, origin, kind, i, u, a, b, t, xl, xu):  # pragma: no cover - compiled
+    """The candidates of :func:`path_moves` (the same arithmetic as shortcut / pull): row
+    ``r`` is a shortcut from waypoint ``i[r]`` to ``j = min(i + 2 + floor(u (m - i)), m + 1)``
+    when ``kind[r] < 0.5``, else a pull of lines ``min(a, b)..max(a, b)`` by ``t[r]``."""
     n = origin.shape[0]
     m = X.shape[1]
     out = np.empty((n, m))
@@ -421,13 +422,17 @@ def _moves(X, origin, kind, i, j, lo, hi, t, xl, xu):  # pragma: no cover - comp
     for r in range(n):
         for d in range(m):
             y[d + 1] = X[origin[r], d]
+        cut = kind[r] < 0.5
+        ir = i[r]
+        jr = min(ir + 2 + np.int64(np.floor(u[r] * (m - ir))), m + 1)
+        lo, hi = min(a[r], b[r]), max(a[r], b[r])
         for d in range(m):
             line = d + 1
             v = y[line]
-            if kind[r]:
-                if i[r] < line < j[r]:
-                    v = y[i[r]] + (line - i[r]) / (j[r] - i[r]) * (y[j[r]] - y[i[r]])
-            elif lo[r] <= line <= hi[r]:
+            if cut:
+                if ir < line < jr:
+                    v = y[ir] + (line - ir) / (jr - ir) * (y[jr] - y[ir])
+            elif lo <= line <= hi:
                 v = y[line] + t[r] * (0.5 * (y[line - 1] + y[line + 1]) - y[line])
             out[r, d] = min(max(v, xl[d]), xu[d])
     return out
