@@ -561,8 +561,11 @@ class HMOBBPSO2(Algorithm):
             sources.append(self._pbest.X)
             picks.append(rng.integers(self.pop_size, size=n_pb))
         if sources:
-            start = np.cumsum([0] + [len(S) for S in sources])
-            rows = np.concatenate([p + start[i] for i, p in enumerate(picks)])
+            start, shifted = 0, []  # picks index each source; rows index their stack
+            for S, p in zip(sources, picks, strict=True):
+                shifted.append(p + start)
+                start += len(S)
+            rows = np.concatenate(shifted)
             L, _ = path_moves(np.vstack(sources), 0, self.xl, self.xu, rng, *extra,
                               origin=rows, unblock=self.unblock_moves if n_pb else 0.0,
                               fit=self.fit_moves)
@@ -571,6 +574,8 @@ class HMOBBPSO2(Algorithm):
             if n_pb:  # moves of personal bests remember whose
                 who[-n_pb:] = picks[-1]
             origin.append(who)
+        if len(parts) == 1:  # one block of candidates (no blends)
+            return parts[0], origin[0]
         return np.vstack(parts), np.concatenate(origin)
 
     def _improve_personal_best(self, origin: np.ndarray, cand: _Set) -> None:
