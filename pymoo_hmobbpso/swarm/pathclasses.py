@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from pymoo_hmobbpso.compiled import cached_njit
+from pymoo_hmobbpso.swarm.pathmoves import _interval_index, _packed
 from pymoo_hmobbpso.swarm.pathmoves import interval_index as classes_of
 
 __all__ = ["ClassBests", "classes_of"]
@@ -47,18 +48,21 @@ class ClassBests:
             return
         X = np.asarray(X, dtype=float)[feas]
         length = np.asarray(length, dtype=float)[feas]
-        keys = np.concatenate([self.keys, classes_of(X, self.intervals)])
         allX = np.concatenate([self.X, X])
         allL = np.concatenate([self.length, length])
         order = np.argsort(allL, kind="stable")  # the shortest first
-        keep = _first_per_class(keys, order, self.capacity)  # still shortest first
+        P = _packed(self.intervals)
+        keys, keep = _first_per_class(self.keys, np.ascontiguousarray(X), P.lo, P.hi, P.start,
+                                      order, self.capacity)  # still shortest first
         self.X, self.length, self.keys = allX[keep], allL[keep], keys[keep]
 
 
 @cached_njit(nogil=True)
-def _first_per_class(keys, order, capacity):  # pragma: no cover - compiled
-    """The rows ``order`` visits first for each distinct row of ``keys`` (a class), in
-    that order, at most ``capacity`` of them."""
+def _first_per_class(old, X, lo, hi, start, order, capacity):  # pragma: no cover - compiled
+    """The class keys of the rows of ``old`` (keys) and ``X`` (paths, their keys
+    :func:`classes_of`), and the rows ``order`` visits first for each distinct key, in that
+    order, at most ``capacity`` of them."""
+    keys = np.concatenate((old, _interval_index(X, lo, hi, start)))
     keep = np.empty(min(capacity, len(order)), dtype=np.int64)
     n = 0
     for i in order:
@@ -77,4 +81,4 @@ def _first_per_class(keys, order, capacity):  # pragma: no cover - compiled
         if new:
             keep[n] = i
             n += 1
-    return keep[:n]
+    return keys, keep[:n]
