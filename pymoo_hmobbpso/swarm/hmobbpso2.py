@@ -189,7 +189,7 @@ def _column(v: Any, n: int, k: int) -> np.ndarray:
         return np.full((n, k), np.inf)
     if isinstance(v, list):
         v = np.column_stack(v)
-    return np.array(v, dtype=float).reshape(n, k)
+    return np.asarray(v, dtype=float).reshape(n, k)  # copied into the set's array
 
 
 class HMOBBPSO2(Algorithm):
@@ -664,7 +664,8 @@ class HMOBBPSO2(Algorithm):
         F = _column(out["F"], len(X), n_obj)
         G = _column(out["G"], len(X), n_g) if n_g else np.zeros((len(X), 0))
         H = _column(out["H"], len(X), n_h) if n_h else np.zeros((len(X), 0))
-        cv = np.maximum(G, 0.0).sum(axis=1) + np.maximum(np.abs(H) - 1e-4, 0.0).sum(axis=1)
+        cv = np.maximum(G, 0.0).sum(axis=1)
+        cv += np.maximum(np.abs(H) - 1e-4, 0.0).sum(axis=1) if n_h else 0.0
         self.evaluator.n_eval += len(X)
         self.counts[kind] += len(X)
         return _Set(X, F, cv, G, H)
