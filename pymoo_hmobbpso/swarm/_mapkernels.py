@@ -10,21 +10,21 @@ import numpy as np
 
 from pymoo_hmobbpso.compiled import cached_njit
 from pymoo_hmobbpso.geometry import _polyline_cv_dist
-from pymoo_hmobbpso.swarm.pathmoves import _interval_of
 
 __all__ = ["away"]
 
 
 @cached_njit(nogil=True)
-def away(Y, xs, origin, target, u, normal, tie, share, h, ivlo, ivhi, ivstart, verts, offsets,
-         owner, bbox, tol, walls, use_walls, use_index, nbox, child, lo, hi, perm, nown, slack,
-         n_obstacles):  # pragma: no cover - compiled
+def away(Y, xs, origin, target, u, normal, tie, share, h, K, ivlo, ivhi, ivstart, verts,
+         offsets, owner, bbox, tol, walls, use_walls, use_index, nbox, child, lo, hi, perm, nown,
+         slack, n_obstacles):  # pragma: no cover - compiled
     """The bottleneck moves of :func:`~pymoo_hmobbpso.swarm.pathmoves.away_from_obstacles`,
     in place on Y (n, m): ``xs``, ``origin``, ``target``, ``u``, ``normal`` the problem's
     frame (its waypoints as ``PathModel.waypoints`` places them), ``tie`` and ``share``
     (n,) the uniform draws that break probe ties and scale the steps, ``h`` the probe
-    shift, ``ivlo``, ``ivhi``, ``ivstart`` the packed free intervals, the rest the
-    obstacles (``geometry._kernel_args``) and walls."""
+    shift, ``K`` (n, m) the waypoints' free intervals (``pathmoves.interval_index``) among
+    the packed ``ivlo``, ``ivhi``, ``ivstart``, the rest the obstacles
+    (``geometry._kernel_args``) and walls."""
     n, m = Y.shape
     stamp = np.full(max(n_obstacles, 1), -1, np.int64)
     sid = 0
@@ -64,8 +64,8 @@ def away(Y, xs, origin, target, u, normal, tie, share, h, ivlo, ivhi, ivstart, v
         for col in (k - 1, k):  # the ends' columns (-1 or m: S or T, which stay)
             if 0 <= col < m:
                 y = Y[r, col]
-                q = _interval_of(y, ivlo, ivhi, ivstart[col], ivstart[col + 1])
-                if q >= 0:
+                q = K[r, col] + ivstart[col]
+                if K[r, col] >= 0:
                     room = max(ivhi[q] - y if up else y - ivlo[q], 0.0)
                 else:
                     room = h

@@ -252,7 +252,9 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
     frame = tuple(np.asarray(v, dtype=float) for v in (
         problem.all_x, sc.start, sc.target, problem.u, problem.normal))
     geo, idx = _kernel_args(sc.parts, None, None)
-    away(Y, *frame, tie, share, h, P.lo, P.hi, P.start, *geo, *_walls_arg(problem.walls), *idx)
+    K = _interval_index(Y, P.lo, P.hi, P.start)
+    away(Y, *frame, tie, share, h, K, P.lo, P.hi, P.start, *geo, *_walls_arg(problem.walls),
+         *idx)
     return Y
 
 
