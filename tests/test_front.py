@@ -287,3 +287,62 @@ def test_refined_front_goes_below_the_lattice_in_every_objective():
     assert np.all(refined.F.min(axis=0) <= lattice.F.min(axis=0))
     assert refined.F[:, 0].min() < lattice.F[:, 0].min()
     assert len(refined) > 2 * len(lattice)
+
+
+#: Paths of benchmark runs that beat the version-2 front (FRONT_ALGORITHM = 2) by 0.011 on
+#: narrow-passage (NSGA-II, seed 13) and 0.010 on cluttered (HMOBBPSO2, seed 5), normalised
+#: objectives: its (smoothness, safety) boundary lay inside the true one.
+BEATERS = {
+    "narrow-passage": [0.475399736953, 1.41609411019, 2.238336813658, 2.691094679596,
+                       2.717858203969, 2.30969334239, 1.602134832398, 0.774743960187],
+    "cluttered": [5.352379769843, 6.308722137154, 7.317427566562, 8.024480686822,
+                  6.952657077803, 3.670682218904, -0.956129417411, -2.956803351435],
+}
+
+
+@pytest.mark.parametrize("name", sorted(BEATERS))
+def test_shipped_front_covers_paths_that_beat_its_predecessor(shipped, name):
+    problem = PathPlanning(Scenario.builtin(name))
+    out = problem.evaluate(np.array([BEATERS[name]]), return_as_dictionary=True)
+    assert out["G"][0, 0] <= 0
+    assert additive_epsilon(shipped[name].F, out["F"]) <= 0.005
+
+
+def test_gap_jobs_bisect_exactly_the_wide_gaps():
+    """A job pair per neighbour pair of a projection whose corner is covered only beyond
+    tau; each job starts from a point that meets its relaxed target."""
+    problem = PathPlanning(small_map(), n_lines=4)
+    rng = np.random.default_rng(2)
+    F = np.c_[rng.uniform(10, 20, 60), rng.uniform(0, 90, 60), rng.uniform(0.01, 1, 60)]
+    d = -np.log(F[:, 2]) / problem.alpha
+    lo, span = F.min(axis=0), np.ptp(F, axis=0)
+    for pair in front_module._PAIRS:
+        jobs = front_module._gap_jobs(problem, F, d, pair, lo, span, 0.01)
+        G = (F[:, list(pair)] - lo[list(pair)]) / span[list(pair)]
+        nd = [k for k in range(len(F)) if not np.any(np.all(G <= G[k], axis=1)
+                                                      & np.any(G < G[k], axis=1))]
+        nd = sorted(nd, key=lambda k: G[k, 0])
+        wide = [(a, b) for a, b in itertools.pairwise(nd)
+                if min(G[b, 0] - G[a, 0], G[a, 1] - G[b, 1]) > 0.01]
+        assert [(jobs[2 * n][0], jobs[2 * n + 1][0]) for n in range(len(wide))] == wide
+        assert len(jobs) == 2 * len(wide)
+        for k, F3, dk, _, _, _ in jobs:  # the start meets its target
+            assert np.all(F[k] <= F3 + 1e-12) and d[k] >= dk - 1e-12
+
+
+def test_boundary_pushes_the_smoothness_safety_projection_out(monkeypatch):
+    """On a small map the boundary step adds verified points, keeps every point it was
+    given or one that dominates it, and raises the HV."""
+    from pymoo.indicators.hv import HV
+
+    problem = PathPlanning(small_map(), n_lines=4)
+    boundary = front_module._boundary
+    monkeypatch.setattr(front_module, "_boundary", lambda problem, X, F: (X, F))
+    before = pareto_front_of(problem, resolution=15, cache=False)
+    X, F = boundary(problem, before.X, before.F_all)
+    out = problem.evaluate(X, return_as_dictionary=True)
+    assert np.all(out["G"][:, 0] <= 0) and np.array_equal(out["F"], F)
+    assert additive_epsilon(F, before.F_all) <= 0.0
+    lo, hi = before.F_all.min(axis=0), before.F_all.max(axis=0)
+    hv = HV(ref_point=np.full(3, 1.1))
+    assert hv((F - lo) / (hi - lo)) > hv((before.F_all - lo) / (hi - lo)) * (1 + 1e-4)

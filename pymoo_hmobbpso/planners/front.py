@@ -41,7 +41,11 @@ __all__ = ["FRONT_RESOLUTION", "ParetoFront", "front_cache_dir", "pareto_front_o
 FRONT_RESOLUTION = 100
 
 #: Version of the front algorithm; part of the cache key (bump it when the result changes).
-FRONT_ALGORITHM = 2
+FRONT_ALGORITHM = 3
+
+#: Normalised step of :func:`_boundary`: the thinning of the pushed points and the largest
+#: gap it leaves between neighbours of a two-objective projection of the front.
+BOUNDARY_STEP = 0.003
 
 #: Where the fronts of the built-in maps are shipped (inside the package, so in the wheel).
 SHIPPED_DIR = Path(__file__).with_name("fronts")
@@ -414,7 +418,9 @@ def _refine_point(problem: PathModel, y: np.ndarray, F3: np.ndarray, d: float,
         cols = [c for c in cols if c != 0]
     full = _full_model(problem) \
         if "safety" in objectives and (d > 0 or goal == "clearance") else None
-    reach = (2.0 if goal == "clearance" else 1.1) * d + 1e-3 * scale
+    # with the length free, a path made safer moves far: a wider first model saves retries
+    reach = (2.0 if goal == "clearance" else 1.1) * d * (1.0 if keep_length else 4.0) \
+        + 1e-3 * scale
     for _ in range(3 if keep_length else 1):  # a piece left out may come too close:
         # widen the model and retry
         pieces = None if full is None else _last_call(full.near(y, reach).pieces)
@@ -599,6 +605,90 @@ def _extended(problem: PathModel, X: np.ndarray, F: np.ndarray, levels: int = 10
     return Xe[ok], Fe[ok]
 
 
+#: The two-objective projections (column pairs) of the three-objective front, with the
+#: objectives a refinement on each keeps.
+_PAIRS = {(1, 2): OBJECTIVES, (0, 2): ("length", "safety"), (0, 1): ("length", "smoothness")}
+_GOAL = ("length", "turn", "clearance")
+
+
+def _projection(F: np.ndarray, pair: tuple[int, int], lo: np.ndarray, span: np.ndarray):
+    """The rows of the two-objective front of ``F[:, pair]``, by the first objective, and
+    their normalised values."""
+    nd = _non_dominated(F[:, list(pair)])
+    nd = nd[np.argsort(F[nd, pair[0]], kind="stable")]
+    return nd, (F[nd][:, list(pair)] - lo[list(pair)]) / span[list(pair)]
+
+
+def _push_jobs(F: np.ndarray, d: np.ndarray, lo: np.ndarray, span: np.ndarray, tau: float):
+    """Refinements that push the (smoothness, safety) projection outward: each of its points,
+    thinned to steps of ``tau``, turned as little as possible keeping its clearance and made
+    as safe as possible keeping its largest turn, length free."""
+    nd, A = _projection(F, (1, 2), lo, span)
+    jobs, last = [], None
+    for k, a in zip(nd, A, strict=True):
+        if last is None or max(a[0] - last[0], last[1] - a[1]) >= tau:
+            jobs += [(k, F[k], d[k], OBJECTIVES, goal, False) for goal in ("turn", "clearance")]
+            last = a
+    return jobs
+
+
+def _gap_jobs(problem: PathModel, F: np.ndarray, d: np.ndarray, pair: tuple[int, int],
+              lo: np.ndarray, span: np.ndarray, tau: float):
+    """Refinements that bisect the gaps of one two-objective projection of the front.
+
+    Between neighbours a (better in the first objective) and b, a point at their corner
+    would be covered only within min(step in either objective); where that is above ``tau``,
+    a is improved in the second objective with the first relaxed to the midpoint, and b in
+    the first with the second relaxed to the midpoint (both start feasible).
+    """
+    nd, A = _projection(F, pair, lo, span)
+    gap = np.minimum(np.diff(A[:, 0]), -np.diff(A[:, 1]))
+    i, j = pair
+    keeps = _PAIRS[pair]
+    jobs = []
+    for g in np.flatnonzero(gap > tau):
+        a, b = nd[g], nd[g + 1]
+        dm = 0.5 * (d[a] + d[b])
+        Fa, Fb = F[a].copy(), F[b].copy()
+        Fa[i] = 0.5 * (F[a, i] + F[b, i])
+        if j == 2:
+            Fb[2] = np.exp(-problem.alpha * dm)
+        else:
+            Fb[j] = 0.5 * (F[a, j] + F[b, j])
+        free = pair == (1, 2)  # length is no objective of this projection
+        jobs.append((a, Fa, d[a], keeps, _GOAL[j], not free))
+        jobs.append((b, Fb, dm if j == 2 else d[b], keeps, _GOAL[i], not free))
+    return jobs
+
+
+def _boundary(problem: PathModel, X: np.ndarray, F: np.ndarray, tau: float = BOUNDARY_STEP,
+              rounds: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """The front (three objectives) with its boundary pushed out and its gaps bisected.
+
+    The (smoothness, safety) projection of the lattice front lies inside the true one where
+    the largest clearance rises steeply with the allowed turn: one push per step ``tau``
+    (:func:`_push_jobs`). Then up to ``rounds`` bisections of the gaps of the three
+    two-objective projections (:func:`_gap_jobs`). Every new point is verified by the
+    evaluator; returns the non-dominated union.
+    """
+    span = np.ptp(F, axis=0)
+    lo, span = F.min(axis=0), np.where(span > 0, span, 1.0)
+    for r in range(rounds + 1):
+        _, d = problem.collisions_and_clearance(X)
+        jobs = _push_jobs(F, d, lo, span, tau) if r == 0 else \
+            [job for pair in _PAIRS for job in _gap_jobs(problem, F, d, pair, lo, span, tau)]
+        new = [_refine_point(problem, X[k], F3, float(dk), keep, goal, keep_length=kl)
+               for k, F3, dk, keep, goal, kl in jobs]
+        new = [z for z in new if z is not None]
+        if not new:
+            break
+        Xn = np.asarray(new)
+        Fn, ok = _evaluate(problem, Xn)
+        keep = _non_dominated(np.vstack([F, Fn[ok]]))
+        X, F = np.vstack([X, Xn[ok]])[keep], np.vstack([F, Fn[ok]])[keep]
+    return X, F
+
+
 def _interpolated(problem: PathModel, X: np.ndarray, F: np.ndarray, cols: list[int],
                   delta: float = 0.003, neighbours: int = 8, most: int = 12):
     """Convex combinations of neighbouring front points of one homotopy class.
@@ -663,6 +753,8 @@ def _compute(problem: PathModel, objectives: tuple[str, ...], K: int,
         Xi, Fi = _interpolated(problem, X, F, cols)
         keep = _non_dominated(np.vstack([F, Fi])[:, cols])
         X, F = np.vstack([X, Xi])[keep], np.vstack([F, Fi])[keep]
+        if len(objectives) == 3:
+            X, F = _boundary(problem, X, F)
     order = np.lexsort(F[:, cols][:, ::-1].T)
     X, F = X[order], F[order]
     return ParetoFront(F=F[:, cols].copy(), X=X.copy(), objectives=objectives, F_all=F.copy(),
@@ -765,7 +857,9 @@ def pareto_front_of(problem: PathModel, objectives=OBJECTIVES,
         turn and its clearance (SLSQP), keep the result when the evaluator confirms it,
         and add the refined shortest and safest encoded paths; with three objectives also
         each homotopy class's bottleneck extremes (:func:`_extended`); then convex
-        combinations of neighbouring members of a class (:func:`_interpolated`).
+        combinations of neighbouring members of a class (:func:`_interpolated`); with
+        three objectives last the (smoothness, safety) boundary pushed out and the gaps of
+        the two-objective projections bisected (:func:`_boundary`).
         ``refine=False`` gives the exact front of the uniform lattice.
     band
         With ``refine``, also put 2 * band + 1 lattice values per line at spacing h / band
