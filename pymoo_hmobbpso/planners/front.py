@@ -488,6 +488,15 @@ def _non_dominated(F: np.ndarray) -> np.ndarray:
     return first[_first_non_dominated(np.ascontiguousarray(F, dtype=float))]
 
 
+def _merged(F: np.ndarray, Fn: np.ndarray) -> np.ndarray:
+    """``_non_dominated(vstack([F, Fn]))`` (the same rows, in the same order) when F is an
+    output of :func:`_non_dominated`: a large front offered a few new points."""
+    from pymoo_hmobbpso.swarm.domination import offer_front
+
+    keep = offer_front(F, Fn)
+    return keep[np.lexsort(np.vstack([F, Fn])[keep].T[::-1])]
+
+
 def _evaluate(problem: PathModel, X: np.ndarray):
     out = problem.evaluate(X, return_as_dictionary=True)
     return out["F"], out["G"][:, 0] <= 0
@@ -684,7 +693,7 @@ def _boundary(problem: PathModel, X: np.ndarray, F: np.ndarray, tau: float = BOU
             break
         Xn = np.asarray(new)
         Fn, ok = _evaluate(problem, Xn)
-        keep = _non_dominated(np.vstack([F, Fn[ok]]))
+        keep = _merged(F, Fn[ok])
         X, F = np.vstack([X, Xn[ok]])[keep], np.vstack([F, Fn[ok]])[keep]
     return X, F
 
@@ -748,7 +757,7 @@ def _compute(problem: PathModel, objectives: tuple[str, ...], K: int,
         X, F = X[keep], F[keep]
         if len(objectives) == 3:
             Xe, Fe = _extended(problem, X, F)
-            keep = _non_dominated(np.vstack([F, Fe]))
+            keep = _merged(F, Fe)
             X, F = np.vstack([X, Xe])[keep], np.vstack([F, Fe])[keep]
         Xi, Fi = _interpolated(problem, X, F, cols)
         keep = _non_dominated(np.vstack([F, Fi])[:, cols])

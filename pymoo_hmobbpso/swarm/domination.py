@@ -24,6 +24,7 @@ __all__ = [
     "constrained_relation_compiled",
     "non_dominated",
     "not_covered",
+    "offer_front",
     "unique_rows",
     "crowding_distance",
     "truncate_by_crowding",
@@ -95,6 +96,20 @@ def not_covered(F_new: np.ndarray, F_old: np.ndarray) -> np.ndarray:
     F_new = np.ascontiguousarray(F_new, dtype=float)
     F_old = np.ascontiguousarray(F_old, dtype=float)
     return _not_covered(F_new, F_old)
+
+
+def offer_front(F_old: np.ndarray, F_new: np.ndarray) -> np.ndarray:
+    """Indices into ``vstack([F_old, F_new])`` of its distinct non-dominated rows (the first
+    copy of each), when ``F_old`` is distinct and mutually non-dominated.
+
+    Only comparisons with the new rows can remove anything, so this costs
+    O(n_old * n_new + n_new^2) instead of O(n^2): a large front offered a few points.
+    """
+    F_old = np.ascontiguousarray(F_old, dtype=float)
+    F_new = np.ascontiguousarray(F_new, dtype=float)
+    fresh, _, keep = _offer_front(F_old, F_new)
+    n_old = len(F_old)
+    return np.concatenate([keep[keep < n_old], n_old + fresh[keep[keep >= n_old] - n_old]])
 
 
 def non_dominated(F: np.ndarray) -> np.ndarray:
