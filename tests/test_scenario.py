@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 
 import numpy as np
 import pytest
@@ -130,6 +131,19 @@ def test_unreadable_and_invalid_json(tmp_path):
     p.write_text("[1, 2]")
     with pytest.raises(ScenarioError, match=r"top level must be a JSON object"):
         Scenario.from_file(p)
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
+@pytest.mark.parametrize("suffix", [".json", ".geojson", ".yaml", ".wkt"])
+def test_a_fifo_or_folder_as_map_is_refused_without_waiting(tmp_path, suffix):
+    fifo = tmp_path / f"map{suffix}"
+    os.mkfifo(fifo)  # opening it for reading would wait for a writer forever
+    with pytest.raises(ScenarioError, match=r"map\..*: .* is not a regular file"):
+        Scenario.load(fifo, start=(1, 1), target=(2, 2))
+    folder = tmp_path / f"dir{suffix}"
+    folder.mkdir()
+    with pytest.raises(ScenarioError, match=r"dir\..*: .* is a folder"):
+        Scenario.load(folder, start=(1, 1), target=(2, 2))
 
 
 def test_obstacles_as_objects_in_files(tmp_path):

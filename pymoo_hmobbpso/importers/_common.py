@@ -4,6 +4,8 @@
 from __future__ import annotations
 
 import json
+import os
+import stat
 from pathlib import Path
 from typing import Any
 
@@ -22,16 +24,27 @@ MAX_FILE_BYTES = 64 * 2**20
 
 # ---------------------------------------------------------------------- reading files
 def read_bytes(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> bytes:
-    """The file's bytes, or a ScenarioError naming it (unreadable, or over ``max_bytes``)."""
+    """The file's bytes, or a ScenarioError naming it (unreadable, not a regular file, or
+    over ``max_bytes``). A FIFO or a device is refused without waiting on it."""
     try:
-        size = path.stat().st_size
-        if size > max_bytes:
-            raise ScenarioError(f"{path}: {what} is {size:,} bytes, over the limit of "
-                                f"{max_bytes:,} bytes")
-        with path.open("rb") as fh:
-            data = fh.read(max_bytes + 1)
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except ValueError:  # a NUL byte in the name
+        raise ScenarioError(f"cannot read {what} {str(path)!r}: invalid file name") from None
     except OSError as exc:
         raise ScenarioError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode):
+        os.close(fd)
+        kind = "a folder" if stat.S_ISDIR(st.st_mode) else "not a regular file"
+        raise ScenarioError(f"{path}: {what} is {kind}")
+    with os.fdopen(fd, "rb") as fh:
+        if st.st_size > max_bytes:
+            raise ScenarioError(f"{path}: {what} is {st.st_size:,} bytes, over the limit of "
+                                f"{max_bytes:,} bytes")
+        try:
+            data = fh.read(max_bytes + 1)
+        except OSError as exc:
+            raise ScenarioError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
     if len(data) > max_bytes:
         raise ScenarioError(f"{path}: {what} is over the limit of {max_bytes:,} bytes")
     return data
