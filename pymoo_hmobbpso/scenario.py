@@ -436,9 +436,11 @@ class Scenario:
     # ------------------------------------------------------------------ importers
     @classmethod
     def from_occupancy_grid(cls, path: str | Path, start: Sequence[float] | None = None,
-                            target: Sequence[float] | None = None, robot_radius: float = 0.0,
-                            **options: Any) -> Scenario:
+                            target: Sequence[float] | None = None,
+                            robot_radius: float | None = None, **options: Any) -> Scenario:
         """A scenario from a ROS ``map_server`` YAML or an occupancy image (PGM, PNG).
+
+        ``robot_radius`` defaults to the YAML's ``robot_radius`` key, else 0.
 
         See :func:`pymoo_hmobbpso.importers.grid.scenario_args_from_grid` for the options
         (``resolution``, ``origin``, ``unknown``, ``tolerance``, ``min_speck_area``, ...)

@@ -180,6 +180,42 @@ def test_endpoints_in_blocked_cells_and_no_free_cell(tmp_path):
         Scenario.from_occupancy_grid(full, start=(0, 2), target=(1, 2))
 
 
+@pytest.mark.parametrize("line, message", [
+    ("start: [.nan, 3]", r"start must be a pair of finite numbers"),
+    ("start: [.inf, 3]", r"start must be a pair of finite numbers"),
+    ("start: '03'", r"start must be a pair of finite numbers"),  # not (0, 3)
+    ("start: [true, true]", r"start must be a pair of finite numbers"),
+    ("start: {0: a, 3: b}", r"start must be a pair of finite numbers"),
+    ("robot_radius: '0.1'", r"robot_radius must be a number"),
+    ("robot_radius: true", r"robot_radius must be a number"),
+    ("name: {a: 1}", r"'name' must be a string"),
+    ("free_thresh: 1" + "0" * 5000, r"not a usable YAML file"),
+])
+def test_bad_values_in_a_map_yaml_name_the_key(tmp_path, line, message):
+    y = _write_map(tmp_path, np.full((8, 8), 254), target=[1, 4])
+    y.write_text(y.read_text() + line + "\n")
+    if not line.startswith("start"):
+        y.write_text(y.read_text() + "start: [0, 3]\n")
+    with pytest.raises(ScenarioError, match=message) as exc:
+        Scenario.load(str(y))
+    assert "m.yaml" in str(exc.value)
+
+
+def test_the_robot_radius_of_a_map_yaml_is_used_unless_overridden(tmp_path):
+    y = _write_map(tmp_path, np.full((8, 8), 254), start=[0, 3], target=[1, 4],
+                   robot_radius=0.25)
+    assert Scenario.load(str(y)).robot_radius == 0.25
+    assert Scenario.from_occupancy_grid(y).robot_radius == 0.25
+    assert Scenario.from_occupancy_grid(y, robot_radius=0.0).robot_radius == 0.0
+
+
+def test_grid_polygon_options_must_be_numbers():
+    g = OccupancyGrid(np.eye(4, dtype=bool), np.zeros((4, 4), bool), 1.0, (0.0, 0.0))
+    for key in ("tolerance", "min_speck_area"):
+        with pytest.raises(ScenarioError, match=rf"{key} must be a number >= 0"):
+            grid_polygons(g, **{key: "1"})
+
+
 # ---------------------------------------------------------------------- floor plan
 def test_floor_plan_is_deterministic_and_ships_as_a_builtin(tmp_path):
     g = floor_plan()

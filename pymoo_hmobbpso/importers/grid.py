@@ -134,6 +134,8 @@ def _read_yaml(path: Path) -> dict[str, Any]:
         raise ScenarioError(f"{path}: not valid YAML ({' '.join(str(exc).split())})") from None
     except RecursionError:
         raise ScenarioError(f"{path}: not a usable YAML file (nested too deeply)") from None
+    except (ValueError, OverflowError) as exc:  # e.g. an integer of 5,000 digits
+        raise ScenarioError(f"{path}: not a usable YAML file ({str(exc)[:120]})") from None
     if not isinstance(data, dict):
         raise ScenarioError(f"{path}: a map YAML must be a mapping with an 'image' key")
     return data
@@ -318,10 +320,10 @@ def grid_polygons(grid: OccupancyGrid, unknown: str = "occupied", tolerance: flo
     """
     if unknown not in ("occupied", "free"):
         raise ScenarioError(f"unknown must be 'occupied' or 'free', got {unknown!r}")
-    if not (np.isfinite(tolerance) and tolerance >= 0):
-        raise ScenarioError(f"tolerance must be a number >= 0, got {tolerance!r}")
-    if not (np.isfinite(min_speck_area) and min_speck_area >= 0):
-        raise ScenarioError(f"min_speck_area must be a number >= 0, got {min_speck_area!r}")
+    for what, v in (("tolerance", tolerance), ("min_speck_area", min_speck_area)):
+        ok = isinstance(v, (int, float, np.number)) and not isinstance(v, (bool, np.bool_))
+        if not (ok and np.isfinite(v) and v >= 0):
+            raise ScenarioError(f"{what} must be a number >= 0, got {v!r}")
     raw = _cell_union(grid.blocked(unknown))
     raw = shapely.simplify(raw, 0.0)  # drops only collinear vertices: exact
     res = grid.resolution
@@ -344,11 +346,17 @@ def grid_polygons(grid: OccupancyGrid, unknown: str = "occupied", tolerance: flo
 
 # ---------------------------------------------------------------------- scenarios
 def _endpoint(value: Any, what: str, grid: OccupancyGrid, unknown: str) -> tuple[float, float]:
+    """A start or target as (x, y): two finite numbers (not a string, not booleans) in a
+    free cell of the grid."""
+    ok = isinstance(value, (list, tuple, np.ndarray)) and len(value) == 2
     try:
-        x, y = (float(v) for v in value)
+        x, y = (float(v) for v in value) if ok else (0.0, 0.0)
     except (TypeError, ValueError, OverflowError):
-        raise ScenarioError(f"{grid.source}: {what} must be a pair of numbers (x, y), got "
-                            f"{str(value)[:60]!r}") from None
+        ok = False
+    ok = ok and not any(isinstance(v, (bool, np.bool_, str, bytes)) for v in value)
+    if not ok or not (np.isfinite(x) and np.isfinite(y)):
+        raise ScenarioError(f"{grid.source}: {what} must be a pair of finite numbers (x, y), "
+                            f"got {str(value)[:60]!r}")
     cell = grid.cell_of(x, y)
     if cell is None:
         raise ScenarioError(f"{grid.source}: {what} ({x}, {y}) is outside the map "
@@ -405,9 +413,15 @@ def scenario_args_from_grid(path: str | Path | OccupancyGrid,
             raise ScenarioError(f"{src}: no {key} given (and the file has no {key!r} key)")
     s = _endpoint(start if start is not None else meta["start"], "start", grid, unknown)
     t = _endpoint(target if target is not None else meta["target"], "target", grid, unknown)
-    tol = 0.5 * grid.resolution if tolerance is None else float(tolerance)
+    tol = 0.5 * grid.resolution if tolerance is None else tolerance
     polys = grid_polygons(grid, unknown, tol, min_speck_area)
-    r = robot_radius if robot_radius is not None else meta.get("robot_radius", 0.0)
+    if robot_radius is not None:
+        r = robot_radius
+    else:
+        r = _number(meta.get("robot_radius", 0.0), "robot_radius", src, 0.0)
+    for key in ("name", "description"):
+        if meta.get(key) is not None and not isinstance(meta[key], str):
+            raise ScenarioError(f"{src}: {key!r} must be a string, got {str(meta[key])[:60]!r}")
     nm = name if name is not None else meta.get("name", Path(src).stem)
     desc = meta.get("description")
     if desc is None:
