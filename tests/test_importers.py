@@ -330,3 +330,10 @@ def test_import_show_and_run_on_a_grid(tmp_path, capsys):
                      "--n-gen", "5", "--pop-size", "10", "-q", "-o", str(tmp_path / "r")]) in (0, 3)
     assert cli.main(["import", str(y), "-o", str(out)]) == 1
     assert "no start given" in capsys.readouterr().err
+
+
+def test_deeply_nested_wkt_is_refused_before_parsing(tmp_path):
+    p = tmp_path / "deep.wkt"
+    p.write_text("GEOMETRYCOLLECTION (" * 100_000 + "POINT (0 0)" + ")" * 100_000)
+    with pytest.raises(ScenarioError, match=r"deep.wkt: not usable WKT \(parentheses nested"):
+        Scenario.load(str(p), start=(0, 0), target=(1, 1))  # GEOS overflowed the C stack

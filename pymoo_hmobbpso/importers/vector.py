@@ -216,6 +216,21 @@ def _wkt_obstacles(g: Any, source: str) -> list:
                         f"MultiPolygon or a GeometryCollection of them)")
 
 
+#: Deepest parenthesis nesting accepted in WKT (a polygon needs 2, a collection 1 more);
+#: GEOS parses nesting recursively and overflows the C stack on 50,000 levels.
+MAX_WKT_DEPTH = 32
+
+
+def _wkt_depth(text: str) -> int:
+    """The deepest nesting of parentheses in ``text`` (O(n), no Python loop per byte)."""
+    b = np.frombuffer(text.encode("utf-8", "replace"), dtype=np.uint8)
+    where = np.flatnonzero((b == ord("(")) | (b == ord(")")))
+    if not len(where):
+        return 0
+    step = np.where(b[where] == ord("("), 1, -1).astype(np.int64)
+    return int(np.cumsum(step).max())
+
+
 def scenario_args_from_wkt(text_or_path: str | Path, start: Sequence[float],
                            target: Sequence[float], bounds: Sequence[float] | None = None,
                            robot_radius: float = 0.0, name: str | None = None
@@ -229,6 +244,9 @@ def scenario_args_from_wkt(text_or_path: str | Path, start: Sequence[float],
         text, src, stem = read_text(p, "WKT file"), str(p), p.stem
     else:
         text, src, stem = s, "WKT", None
+    if _wkt_depth(text) > MAX_WKT_DEPTH:
+        raise ScenarioError(f"{src}: not usable WKT (parentheses nested deeper than "
+                            f"{MAX_WKT_DEPTH} levels)")
     try:
         g = shapely.from_wkt(text.strip())
     except (GEOSException, ValueError) as exc:
