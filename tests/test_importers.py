@@ -298,6 +298,47 @@ def test_bad_geojson(geo, message):
         Scenario.from_geojson(geo, start=(0, 0), target=(1, 1))
 
 
+_SQUARE = [[[2, 2], [4, 2], [4, 4], [2, 4], [2, 2]]]
+
+
+def _collection(start=(1, 1), target=(9, 9), bbox=(0, 0, 10, 10), **props):
+    feats = [{"type": "Feature", "properties": {},
+              "geometry": {"type": "Polygon", "coordinates": _SQUARE}}]
+    for role, c in (("start", start), ("target", target)):
+        feats.append({"type": "Feature", "properties": {"role": role},
+                      "geometry": {"type": "Point", "coordinates": list(c)}})
+    return {"type": "FeatureCollection", "bbox": list(bbox), "features": feats,
+            "properties": props}
+
+
+@pytest.mark.parametrize("text, message", [
+    # strings and booleans were read as numbers: "1" -> 1.0, true -> 1.0
+    (json.dumps(_collection(start=("1", "1"))), r"feature 1: a Point's coordinates must be"),
+    (json.dumps(_collection(start=(True, True))), r"feature 1: a Point's coordinates must be"),
+    (json.dumps(_collection(bbox=("0", "0", "10", "10"))), r"'bbox' must be 4 finite"),
+    (json.dumps(_collection(robot_radius="0.5")), r"robot_radius must be a number"),
+    (json.dumps(_collection(robot_radius=True)), r"robot_radius must be a number"),
+    # an integer beyond a float raised OverflowError from numpy
+    (json.dumps(_collection(start=(10**400, 1))), r"feature 1: a Point's coordinates must be"),
+    (json.dumps(_collection()).replace("[4, 2]", "[4" + "0" * 400 + ", 2]"),
+     r"feature 0 ring 0 position 1 must be \[x, y\] finite"),
+    # NaN was blamed on the bounds
+    (json.dumps(_collection()).replace("[4, 2]", "[NaN, 2]"), r"ring 0 position 1 must be"),
+])
+def test_geojson_values_of_the_wrong_type_name_the_item(tmp_path, text, message):
+    p = tmp_path / "m.geojson"
+    p.write_text(text)
+    with pytest.raises(ScenarioError, match=message) as exc:
+        Scenario.load(str(p))
+    assert "m.geojson" in str(exc.value)
+
+
+def test_wkt_numbers_beyond_a_float_name_the_polygon():
+    with pytest.raises(ScenarioError, match=r"WKT: polygon 0 has a non-finite coordinate"):
+        Scenario.from_wkt("POLYGON ((1e400 0, 1 0, 1 1, 1e400 0))", start=(5, 5),
+                          target=(6, 6))
+
+
 def test_wkt(tmp_path):
     wkt = "POLYGON ((40 40, 60 40, 60 60, 40 60, 40 40), (45 45, 55 45, 55 55, 45 55, 45 45))"
     sc = Scenario.from_wkt(wkt, start=(10, 10), target=(50, 50), bounds=(0, 0, 100, 100))

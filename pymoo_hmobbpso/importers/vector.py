@@ -16,6 +16,7 @@ system is accepted as planar. Files written by :meth:`Scenario.to_geojson` say
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -34,18 +35,27 @@ __all__ = ["scenario_args_from_geojson", "scenario_args_from_wkt", "GEOGRAPHIC_C
 GEOGRAPHIC_CRS = ("4326", "crs84", "4269", "4258", "wgs84", "wgs 84")
 
 
+def _finite(c: Any) -> bool:
+    """Whether ``c`` is a JSON number (not a boolean) that is a finite float."""
+    if not isinstance(c, (int, float)) or isinstance(c, bool):
+        return False
+    try:
+        return math.isfinite(c)  # an int of 400 digits overflows a float
+    except OverflowError:
+        return False
+
+
+def _position(pos: Any, what: str) -> list[float]:
+    """``[x, y]`` of a GeoJSON position ``[x, y]`` or ``[x, y, z]`` of finite numbers."""
+    if not (isinstance(pos, list) and 2 <= len(pos) <= 3 and all(_finite(c) for c in pos)):
+        raise ScenarioError(f"{what} must be [x, y] finite numbers, got {str(pos)[:60]}")
+    return [pos[0], pos[1]]
+
+
 def _ring(value: Any, what: str) -> list[list[float]]:
     if not isinstance(value, list) or len(value) < 4:
         raise ScenarioError(f"{what} must be a closed ring of at least 4 positions")
-    out = []
-    for j, pos in enumerate(value):
-        ok = isinstance(pos, list) and 2 <= len(pos) <= 3 and all(
-            isinstance(c, (int, float)) and not isinstance(c, bool) for c in pos)
-        if not ok:
-            raise ScenarioError(f"{what} position {j} must be [x, y] numbers, got "
-                                f"{str(pos)[:60]}")
-        out.append([pos[0], pos[1]])
-    return out
+    return [_position(pos, f"{what} position {j}") for j, pos in enumerate(value)]
 
 
 def _polygon(coords: Any, what: str) -> dict[str, Any]:
@@ -75,10 +85,7 @@ def _geometry(g: Any, what: str, obstacles: list, points: dict, role: Any, depth
         for k, sub in enumerate(gs):
             _geometry(sub, f"{what} geometry {k}", obstacles, points, None, depth + 1)
     elif kind == "Point" and role in ("start", "target"):
-        c = g.get("coordinates")
-        if not (isinstance(c, list) and len(c) in (2, 3)):
-            raise ScenarioError(f"{what}: a Point's coordinates must be [x, y]")
-        points[role] = c[:2]
+        points[role] = _position(g.get("coordinates"), f"{what}: a Point's coordinates")
     else:
         raise ScenarioError(
             f"{what}: geometry type {str(kind)[:40]!r} is not supported (Polygon, "
@@ -193,7 +200,13 @@ def scenario_args_from_geojson(path_or_data: str | Path | dict,
     props = data.get("properties") if isinstance(data.get("properties"), dict) else {}
     if bounds is None and isinstance(data.get("bbox"), list) and len(data["bbox"]) == 4:
         bounds = data["bbox"]
+        if not all(_finite(c) for c in bounds):
+            raise ScenarioError(f"{src}: 'bbox' must be 4 finite numbers, got "
+                                f"{str(bounds)[:80]}")
     r = robot_radius if robot_radius is not None else props.get("robot_radius", 0.0)
+    if robot_radius is None and r is not None and not _finite(r):
+        raise ScenarioError(f"{src}: properties.robot_radius must be a number, got "
+                            f"{str(r)[:60]!r}")
     nm = name if name is not None else (props.get("name") if isinstance(props.get("name"), str)
                                          else stem)
     return _build(obstacles, start if start is not None else points.get("start"),
@@ -248,13 +261,18 @@ def scenario_args_from_wkt(text_or_path: str | Path, start: Sequence[float],
         raise ScenarioError(f"{src}: not usable WKT (parentheses nested deeper than "
                             f"{MAX_WKT_DEPTH} levels)")
     try:
-        g = shapely.from_wkt(text.strip())
+        with np.errstate(over="ignore"):  # a number beyond a float is checked below
+            g = shapely.from_wkt(text.strip())
     except (GEOSException, ValueError) as exc:
         raise ScenarioError(f"{src}: not valid WKT ({' '.join(str(exc).split())[:200]})"
                             ) from None
     if g is None or g.is_empty:
         raise ScenarioError(f"{src}: the WKT holds no geometry")
     polys = _wkt_obstacles(g, src)
+    for k, poly in enumerate(polys):
+        if not np.all(np.isfinite(shapely.get_coordinates(poly))):
+            raise ScenarioError(f"{src}: polygon {k} has a non-finite coordinate (NaN, inf, "
+                                f"or a number too large for a float)")
     obstacles = [{"vertices": np.asarray(p.exterior.coords).tolist(),
                   "holes": [np.asarray(r.coords).tolist() for r in p.interiors]} for p in polys]
     return _build(obstacles, start, target, bounds, robot_radius,
