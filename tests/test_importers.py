@@ -216,6 +216,18 @@ def test_grid_polygon_options_must_be_numbers():
             grid_polygons(g, **{key: "1"})
 
 
+def test_a_noisy_grid_is_refused_before_the_union_of_its_cells(tmp_path):
+    from pymoo_hmobbpso.importers.grid import MAX_GRID_BOXES
+
+    n = 320  # a checkerboard: 51,200 one-cell rectangles (the union took over a minute)
+    assert n * n // 2 > MAX_GRID_BOXES
+    px = np.where(np.add.outer(np.arange(n), np.arange(n)) % 2, 0, 254)
+    y = _write_map(tmp_path, px, name="noise")
+    with pytest.raises(ScenarioError, match=r"noise.yaml: the blocked cells form 51,200 "
+                       r"rectangles, over the limit"):
+        Scenario.from_occupancy_grid(y, start=(-1.25, 1.25), target=(-0.25, 1.25))
+
+
 # ---------------------------------------------------------------------- floor plan
 def test_floor_plan_is_deterministic_and_ships_as_a_builtin(tmp_path):
     g = floor_plan()

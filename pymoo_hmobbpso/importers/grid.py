@@ -32,7 +32,7 @@ from pymoo_hmobbpso.errors import ScenarioError
 from pymoo_hmobbpso.importers._common import COORD_LIMIT, read_bytes, read_text
 
 __all__ = ["OccupancyGrid", "read_occupancy_grid", "grid_polygons", "scenario_args_from_grid",
-           "write_occupancy_grid", "MODES", "MAX_YAML_BYTES", "MAX_GRID_CELLS"]
+           "write_occupancy_grid", "MODES", "MAX_YAML_BYTES", "MAX_GRID_CELLS", "MAX_GRID_BOXES"]
 
 #: The ``mode`` values of map_server.
 MODES = ("trinary", "scale", "raw")
@@ -42,6 +42,11 @@ MAX_YAML_BYTES = 2**20
 MAX_GRID_CELLS = 64_000_000
 #: Largest image file read (bytes).
 MAX_IMAGE_BYTES = 512 * 2**20
+#: Most runs of blocked cells along the rows (bounds the memory of merging them).
+MAX_GRID_RUNS = 4_000_000
+#: Most rectangles the blocked cells may form: their union takes about 0.5 s per 1,000 on a
+#: realistic map and grows faster on noise (a checkerboard of 400 x 400 cells: 150 s).
+MAX_GRID_BOXES = 50_000
 
 #: Pixel values ``map_saver`` writes (and :func:`write_occupancy_grid` writes).
 OCCUPIED_PIXEL, FREE_PIXEL, UNKNOWN_PIXEL = 0, 254, 205
@@ -278,12 +283,24 @@ def read_occupancy_grid(path: str | Path, resolution: float | None = None,
 
 
 # ---------------------------------------------------------------------- polygons
-def _cell_union(mask: np.ndarray) -> shapely.Geometry:
-    """The exact union of the True cells, in cell units (x = column, y = H - row)."""
+def _too_busy(source: str, count: int, what: str, limit: int) -> ScenarioError:
+    return ScenarioError(
+        f"{source}: the blocked cells form {count:,} {what}, over the limit of {limit:,}; "
+        f"the map is too noisy to turn into polygons: clean its specks, crop it or lower "
+        f"its resolution first")
+
+
+def _cell_union(mask: np.ndarray, source: str = "occupancy grid") -> shapely.Geometry:
+    """The exact union of the True cells, in cell units (x = column, y = H - row); a
+    ScenarioError naming ``source`` when they form more than :data:`MAX_GRID_RUNS` runs or
+    :data:`MAX_GRID_BOXES` rectangles."""
     h, w = mask.shape
     pad = np.zeros((h, w + 2), dtype=np.int8)
     pad[:, 1:-1] = mask
     d = np.diff(pad, axis=1)
+    n_runs = int(np.count_nonzero(d == 1))
+    if n_runs > MAX_GRID_RUNS:
+        raise _too_busy(source, n_runs, "runs along the rows", MAX_GRID_RUNS)
     r0, c0 = np.nonzero(d == 1)
     r1, c1 = np.nonzero(d == -1)  # same rows, same order: runs [c0, c1) per row
     # merge runs identical in consecutive rows into taller rectangles
@@ -292,6 +309,9 @@ def _cell_union(mask: np.ndarray) -> shapely.Geometry:
     new = np.ones(len(r0), dtype=bool)
     if len(r0) > 1:
         new[1:] = (c0[1:] != c0[:-1]) | (c1[1:] != c1[:-1]) | (r0[1:] != r0[:-1] + 1)
+    n_boxes = int(np.count_nonzero(new))
+    if n_boxes > MAX_GRID_BOXES:
+        raise _too_busy(source, n_boxes, "rectangles", MAX_GRID_BOXES)
     grp = np.cumsum(new) - 1
     top = r0[new]
     bottom = np.zeros(new.sum(), dtype=np.int64)
@@ -324,7 +344,7 @@ def grid_polygons(grid: OccupancyGrid, unknown: str = "occupied", tolerance: flo
         ok = isinstance(v, (int, float, np.number)) and not isinstance(v, (bool, np.bool_))
         if not (ok and np.isfinite(v) and v >= 0):
             raise ScenarioError(f"{what} must be a number >= 0, got {v!r}")
-    raw = _cell_union(grid.blocked(unknown))
+    raw = _cell_union(grid.blocked(unknown), grid.source)
     raw = shapely.simplify(raw, 0.0)  # drops only collinear vertices: exact
     res = grid.resolution
     parts = _polygons(raw)
