@@ -390,3 +390,17 @@ def test_deeply_nested_wkt_is_refused_before_parsing(tmp_path):
     p.write_text("GEOMETRYCOLLECTION (" * 100_000 + "POINT (0 0)" + ")" * 100_000)
     with pytest.raises(ScenarioError, match=r"deep.wkt: not usable WKT \(parentheses nested"):
         Scenario.load(str(p), start=(0, 0), target=(1, 1))  # GEOS overflowed the C stack
+
+
+def test_an_eps_map_image_is_not_handed_to_ghostscript(tmp_path, monkeypatch):
+    from PIL import EpsImagePlugin
+
+    calls = []
+    monkeypatch.setattr(EpsImagePlugin, "has_ghostscript", lambda: True)
+    monkeypatch.setattr(EpsImagePlugin, "Ghostscript", lambda *a, **k: calls.append(a))
+    y = _write_map(tmp_path, np.full((4, 4), 254))
+    (tmp_path / "m.pgm").write_bytes(b"%!PS-Adobe-3.0 EPSF-3.0\n%%BoundingBox: 0 0 4 4\n"
+                                     b"showpage\n")
+    with pytest.raises(ScenarioError, match=r"m.pgm: not an image file Pillow can read"):
+        Scenario.from_occupancy_grid(y, start=(-1, 2), target=(1, 4))
+    assert calls == []

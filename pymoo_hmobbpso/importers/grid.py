@@ -48,6 +48,9 @@ MAX_GRID_RUNS = 4_000_000
 #: realistic map and grows faster on noise (a checkerboard of 400 x 400 cells: 150 s).
 MAX_GRID_BOXES = 50_000
 
+#: Pillow formats never read as a map image (EPS: Pillow runs Ghostscript on it).
+NO_IMAGE_FORMATS = ("EPS",)
+
 #: Pixel values ``map_saver`` writes (and :func:`write_occupancy_grid` writes).
 OCCUPIED_PIXEL, FREE_PIXEL, UNKNOWN_PIXEL = 0, 254, 205
 
@@ -164,8 +167,11 @@ def _read_image(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     data = read_bytes(path, "map image", MAX_IMAGE_BYTES)
     import io
 
+    Image.init()
+    # EPS is rendered by running Ghostscript on the file: a map must not run a program
+    formats = [f for f in Image.OPEN if f not in NO_IMAGE_FORMATS]
     try:
-        img = Image.open(io.BytesIO(data))
+        img = Image.open(io.BytesIO(data), formats=formats)
         w, h = img.size
         if w * h > MAX_GRID_CELLS:
             raise ScenarioError(f"{path}: the image has {w * h:,} pixels, over the limit of "
