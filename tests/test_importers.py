@@ -404,3 +404,19 @@ def test_an_eps_map_image_is_not_handed_to_ghostscript(tmp_path, monkeypatch):
     with pytest.raises(ScenarioError, match=r"m.pgm: not an image file Pillow can read"):
         Scenario.from_occupancy_grid(y, start=(-1, 2), target=(1, 4))
     assert calls == []
+
+
+def test_reading_an_8_bit_image_takes_memory_in_proportion_to_its_pixels(tmp_path):
+    import tracemalloc
+
+    p = tmp_path / "m.png"  # 4 MB of RGBA pixels in a file of a few kB
+    Image.new("RGBA", (1000, 1000), (254, 254, 254, 255)).save(p)
+    read_occupancy_grid(p)  # imports done
+    tracemalloc.start()
+    try:
+        grid, _ = read_occupancy_grid(p)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert grid.free.all()
+    assert peak < 40e6  # float copies of every channel took 74 MB, a 512 MiB read buffer more

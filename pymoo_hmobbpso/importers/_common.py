@@ -42,7 +42,9 @@ def read_bytes(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> bytes:
             raise ScenarioError(f"{path}: {what} is {st.st_size:,} bytes, over the limit of "
                                 f"{max_bytes:,} bytes")
         try:
-            data = fh.read(max_bytes + 1)
+            data = fh.read(st.st_size + 1)  # not a buffer of max_bytes for a small file
+            if len(data) > st.st_size:  # it grew meanwhile
+                data += fh.read(max_bytes + 1 - len(data))
         except OSError as exc:
             raise ScenarioError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
     if len(data) > max_bytes:

@@ -161,7 +161,8 @@ def _number(value: Any, what: str, source: str, low: float = -COORD_LIMIT,
 
 
 def _read_image(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
-    """(luminance as float 0..255, alpha 0..255 or None) of an image file."""
+    """(luminance 0..255, alpha 0..255 or None) of an image file: uint8 for 8-bit images
+    (an eighth of the memory of floats), float for 16-bit and float images."""
     from PIL import Image, UnidentifiedImageError
 
     data = read_bytes(path, "map image", MAX_IMAGE_BYTES)
@@ -190,28 +191,31 @@ def _read_image(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
         top = 65535.0 if mode.startswith("I;16") or arr.max(initial=0) > 255 else 255.0
         return arr * (255.0 / top), None
     if mode == "1":
-        return np.asarray(img.convert("L"), dtype=float), None
+        return np.asarray(img.convert("L"), dtype=np.uint8), None
     if mode == "P":
         img = img.convert("RGBA" if "transparency" in img.info else "RGB")
         mode = img.mode
     if mode in ("LA", "RGBA", "PA"):
-        arr = np.asarray(img, dtype=float)
+        arr = np.asarray(img, dtype=np.uint8)
         return arr[..., :-1], arr[..., -1]
     if mode not in ("L", "RGB"):
         img = img.convert("RGB")
-    return np.asarray(img, dtype=float), None
+    return np.asarray(img, dtype=np.uint8), None
 
 
 def _classify(lum: np.ndarray, alpha: np.ndarray | None, negate: bool, occ_th: float,
               free_th: float, mode: str) -> tuple[np.ndarray, np.ndarray]:
-    """map_server's rule: occupied / unknown masks of the image."""
+    """map_server's rule: occupied / unknown masks of the image (``lum`` and ``alpha``
+    uint8 or float; the arithmetic is in float, exact for 8-bit values)."""
     if lum.ndim == 3:  # colour: the mean of the colour channels (and alpha in trinary)
         chans = [lum[..., k] for k in range(lum.shape[2])]
         if alpha is not None and mode == "trinary":
             chans.append(alpha)
-        avg = np.mean(chans, axis=0)
+        avg = np.mean(chans, axis=0, dtype=float)
+    elif alpha is not None and mode == "trinary":
+        avg = (lum.astype(float) + alpha) / 2.0
     else:
-        avg = (lum + alpha) / 2.0 if (alpha is not None and mode == "trinary") else lum
+        avg = lum.astype(float, copy=False)
     if negate:
         avg = 255.0 - avg
     if mode == "raw":  # the value is the occupancy in percent; above 100 unknown
