@@ -201,6 +201,18 @@ def test_bad_values_in_a_map_yaml_name_the_key(tmp_path, line, message):
     assert "m.yaml" in str(exc.value)
 
 
+def test_exponent_numbers_in_a_map_yaml_are_numbers_as_for_map_server(tmp_path):
+    y = _write_map(tmp_path, np.full((8, 8), 254))
+    ref, _ = read_occupancy_grid(y)
+    y.write_text(y.read_text().replace("resolution: 0.5", "resolution: 5e-1")
+                 .replace("[-2.0, 1.0, 0.0]", "[-2e0, 1E+0, 0e0]"))
+    grid, _ = read_occupancy_grid(y)  # PyYAML alone reads 5e-1 as the text '5e-1'
+    assert grid.resolution == 0.5 and grid.origin == ref.origin == (-2.0, 1.0)
+    y.write_text(y.read_text().replace("5e-1", "'5e-1'"))
+    with pytest.raises(ScenarioError, match=r"resolution must be a number"):
+        read_occupancy_grid(y)  # a quoted value stays text
+
+
 def test_the_robot_radius_of_a_map_yaml_is_used_unless_overridden(tmp_path):
     y = _write_map(tmp_path, np.full((8, 8), 254), start=[0, 3], target=[1, 4],
                    robot_radius=0.25)

@@ -114,11 +114,19 @@ class OccupancyGrid:
 
 
 # ---------------------------------------------------------------------- reading
+#: Plain scalars such as ``5e-2`` or ``1.0e8``: floats in YAML 1.2 and for map_server's
+#: yaml-cpp, text for PyYAML's YAML 1.1 rules (which want a dot and a signed exponent).
+_EXPONENT_FLOAT = r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"
+
+
 class _NoAliasLoader:
-    """A PyYAML safe loader that refuses anchors and aliases (no billion-laughs)."""
+    """A PyYAML safe loader that refuses anchors and aliases (no billion-laughs) and reads
+    ``5e-2`` as a number, as map_server does."""
 
     @staticmethod
     def make():
+        import re
+
         import yaml
 
         class Loader(yaml.SafeLoader):
@@ -127,6 +135,8 @@ class _NoAliasLoader:
                     raise ScenarioError("YAML aliases (*name) are not accepted in a map file")
                 return super().compose_node(parent, index)
 
+        Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(_EXPONENT_FLOAT),
+                                     list("-+0123456789."))
         return Loader
 
 
