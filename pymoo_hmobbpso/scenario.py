@@ -376,8 +376,10 @@ class Scenario:
             )):
                 raise ScenarioError(f"{source}: {key!r} must be [x, y] numbers, got {_short(v)}")
         bounds = data.get("bounds", [0.0, 0.0, 100.0, 100.0])
-        if not (isinstance(bounds, list) and len(bounds) == 4):
-            raise ScenarioError(f"{source}: 'bounds' must be [xmin, ymin, xmax, ymax]")
+        if not (isinstance(bounds, list) and len(bounds) == 4 and all(
+                isinstance(c, (int, float)) and not isinstance(c, bool) for c in bounds)):
+            raise ScenarioError(f"{source}: 'bounds' must be [xmin, ymin, xmax, ymax] numbers, "
+                                f"got {_short(bounds)}")
         radius = data.get("robot_radius", 0.0)
         if not isinstance(radius, (int, float)) or isinstance(radius, bool):
             raise ScenarioError(f"{source}: 'robot_radius' must be a number, got {_short(radius)}")

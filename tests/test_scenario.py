@@ -104,6 +104,10 @@ def test_file_name_defaults_to_stem(tmp_path):
          r"obstacle 0 vertex 1 must be \[x, y\] numbers"),
         (lambda d: d.update(obstacles=[{"points": []}]), r"obstacle 0 has no 'vertices' key"),
         (lambda d: d.update(bounds=[0, 0, 100]), r"'bounds' must be \[xmin, ymin, xmax, ymax\]"),
+        # strings and booleans were read as numbers ("100" -> 100.0, true -> 1.0)
+        (lambda d: d.update(bounds=["0", "0", "100", "100"]),
+         r"'bounds' must be \[xmin, ymin, xmax, ymax\] numbers, got \['0'"),
+        (lambda d: d.update(bounds=[False, False, 100, True]), r"'bounds' must be \[xmin"),
         (lambda d: d.update(robot_radius="big"), r"'robot_radius' must be a number"),
         (lambda d: d.update(start=[50, 50]), r"start \(50.0, 50.0\) is inside obstacle 0"),
     ],
