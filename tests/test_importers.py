@@ -152,6 +152,24 @@ def test_bad_map_files_name_the_item(tmp_path, mutate, message):
     assert "bad.yaml" in str(exc.value) or "t.pgm" in str(exc.value)
 
 
+def test_a_map_yaml_reads_only_images_in_its_folder(tmp_path):
+    outside = tmp_path / "elsewhere"
+    outside.mkdir()
+    Image.fromarray(np.full((8, 8), 254, dtype=np.uint8)).save(outside / "secret.pgm")
+    maps = tmp_path / "maps"
+    (maps / "sub").mkdir(parents=True)
+    y = _write_map(maps / "sub", np.full((8, 8), 254))
+    (maps / "sub" / "link.pgm").symlink_to(outside / "secret.pgm")
+    for name in (str(outside / "secret.pgm"), "../../elsewhere/secret.pgm", "link.pgm"):
+        y.write_text(y.read_text().replace("image: ", f"image: {json.dumps(name)}\n#"))
+        with pytest.raises(ScenarioError, match=r"m.yaml: image .* is outside the YAML's "
+                           r"folder"):
+            Scenario.from_occupancy_grid(y, start=(-1, 2), target=(1, 4))
+    y.write_text(y.read_text().replace("image: ", "image: sub/m.pgm\n#"))
+    (maps / "top.yaml").write_text(y.read_text())
+    assert Scenario.from_occupancy_grid(maps / "top.yaml", start=(-1, 2), target=(1, 4))
+
+
 def test_huge_yaml_is_refused(tmp_path):
     y = tmp_path / "big.yaml"
     y.write_text("image: x.pgm\n" + "#" * (2**20 + 10) + "\n")

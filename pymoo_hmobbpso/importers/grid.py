@@ -159,6 +159,25 @@ def _read_yaml(path: Path) -> dict[str, Any]:
     return data
 
 
+def _image_beside(yaml_path: Path, name: str) -> Path:
+    """The image a map YAML names: a regular file in the YAML's folder or below it (a map
+    from elsewhere must not read ``/home/...`` or ``../../x`` into a scenario)."""
+    src = str(yaml_path)
+    image = yaml_path.parent / name
+    try:
+        folder = yaml_path.parent.resolve()
+        real = image.resolve()
+    except (OSError, RuntimeError, ValueError):  # a link loop, a NUL byte
+        raise ScenarioError(f"{src}: image file {name[:80]!r} cannot be resolved") from None
+    if Path(name).is_absolute() or not real.is_relative_to(folder):
+        raise ScenarioError(f"{src}: image {name[:80]!r} is outside the YAML's folder "
+                            f"{str(folder)!r}; put the image next to the YAML and name it "
+                            f"relative to it")
+    if not image.is_file():
+        raise ScenarioError(f"{src}: image file {str(image)!r} not found")
+    return image
+
+
 def _number(value: Any, what: str, source: str, low: float = -COORD_LIMIT,
             high: float = COORD_LIMIT, low_open: bool = False) -> float:
     ok = isinstance(value, (int, float)) and not isinstance(value, bool)
@@ -260,10 +279,7 @@ def read_occupancy_grid(path: str | Path, resolution: float | None = None,
             raise ScenarioError(f"{src}: missing key 'image' (the map's image file)")
         if not isinstance(meta["image"], str) or not meta["image"]:
             raise ScenarioError(f"{src}: 'image' must be a file name, got {meta['image']!r}")
-        image = Path(meta["image"])
-        image = image if image.is_absolute() else p.parent / image
-        if not image.is_file():
-            raise ScenarioError(f"{src}: image file {str(image)!r} not found")
+        image = _image_beside(p, meta["image"])
         for key in ("resolution", "origin"):
             if key not in meta and (resolution if key == "resolution" else origin) is None:
                 raise ScenarioError(f"{src}: missing key {key!r}")
