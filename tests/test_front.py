@@ -290,9 +290,12 @@ def test_refined_front_goes_below_the_lattice_in_every_objective():
 
 
 #: Paths of benchmark runs that beat the version-2 front (FRONT_ALGORITHM = 2) by 0.011 on
-#: narrow-passage (NSGA-II, seed 13) and 0.010 on cluttered (HMOBBPSO2, seed 5), normalised
-#: objectives: its (smoothness, safety) boundary lay inside the true one.
+#: narrow-passage (NSGA-II, seed 13) and 0.010 on cluttered (HMOBBPSO2, seed 5), where its
+#: (smoothness, safety) boundary lay inside the true one, and by 0.021 on paper-exp2
+#: (HMOBBPSO2, seed 28), in the interior of a homotopy class; normalised objectives.
 BEATERS = {
+    "paper-exp2": [3.480243528276, 10.471395645041, 13.251380207515, 13.845969457165,
+                   13.400572869425, 12.913416395742, 12.435018989827, 8.547631101975],
     "narrow-passage": [0.475399736953, 1.41609411019, 2.238336813658, 2.691094679596,
                        2.717858203969, 2.30969334239, 1.602134832398, 0.774743960187],
     "cluttered": [5.352379769843, 6.308722137154, 7.317427566562, 8.024480686822,

@@ -47,6 +47,10 @@ FRONT_ALGORITHM = 3
 #: gap it leaves between neighbours of a two-objective projection of the front.
 BOUNDARY_STEP = 0.003
 
+#: Number of slices of the front by largest turn whose (length, safety) gaps
+#: :func:`_boundary` bisects last.
+BOUNDARY_SLICES = 64
+
 #: Where the fronts of the built-in maps are shipped (inside the package, so in the wheel).
 SHIPPED_DIR = Path(__file__).with_name("fronts")
 
@@ -670,6 +674,36 @@ def _gap_jobs(problem: PathModel, F: np.ndarray, d: np.ndarray, pair: tuple[int,
     return jobs
 
 
+def _slice_jobs(problem: PathModel, F: np.ndarray, d: np.ndarray, lo: np.ndarray,
+                span: np.ndarray, tau: float, levels: int = BOUNDARY_SLICES):
+    """Bisections of the (length, safety) gaps of the front's points turning by at most s,
+    for ``levels`` quantiles s of the largest turn, each kept under the turn s: the
+    interior of the front, where a class trades length for clearance at one turn."""
+    jobs = []
+    for s in np.quantile(F[:, 1], np.linspace(0.0, 1.0, levels + 2)[1:-1]):
+        rows = np.flatnonzero(F[:, 1] <= s)
+        for k, F3, dk, _, goal, kl in _gap_jobs(problem, F[rows], d[rows], (0, 2), lo, span,
+                                                tau):
+            F3 = F3.copy()
+            F3[1] = s
+            jobs.append((rows[k], F3, dk, OBJECTIVES, goal, kl))
+    return jobs
+
+
+def _with_refined(problem: PathModel, X: np.ndarray, F: np.ndarray, jobs: list):
+    """The front with the refinements ``jobs`` (rows of :func:`_gap_jobs`) added where the
+    evaluator confirms them: (X, F, how many refinements succeeded)."""
+    new = [_refine_point(problem, X[k], F3, float(dk), keep, goal, keep_length=kl)
+           for k, F3, dk, keep, goal, kl in jobs]
+    new = [z for z in new if z is not None]
+    if not new:
+        return X, F, 0
+    Xn = np.asarray(new)
+    Fn, ok = _evaluate(problem, Xn)
+    keep = _merged(F, Fn[ok])
+    return np.vstack([X, Xn[ok]])[keep], np.vstack([F, Fn[ok]])[keep], len(new)
+
+
 def _boundary(problem: PathModel, X: np.ndarray, F: np.ndarray, tau: float = BOUNDARY_STEP,
               rounds: int = 3) -> tuple[np.ndarray, np.ndarray]:
     """The front (three objectives) with its boundary pushed out and its gaps bisected.
@@ -677,24 +711,22 @@ def _boundary(problem: PathModel, X: np.ndarray, F: np.ndarray, tau: float = BOU
     The (smoothness, safety) projection of the lattice front lies inside the true one where
     the largest clearance rises steeply with the allowed turn: one push per step ``tau``
     (:func:`_push_jobs`). Then up to ``rounds`` bisections of the gaps of the three
-    two-objective projections (:func:`_gap_jobs`). Every new point is verified by the
-    evaluator; returns the non-dominated union.
+    two-objective projections (:func:`_gap_jobs`), and one of the (length, safety) gaps of
+    slices of the front by largest turn (:func:`_slice_jobs`). Every new point is verified
+    by the evaluator; returns the non-dominated union.
     """
     span = np.ptp(F, axis=0)
     lo, span = F.min(axis=0), np.where(span > 0, span, 1.0)
-    for r in range(rounds + 1):
+    _, d = problem.collisions_and_clearance(X)
+    X, F, n = _with_refined(problem, X, F, _push_jobs(F, d, lo, span, tau))
+    for _ in range(rounds if n else 0):
         _, d = problem.collisions_and_clearance(X)
-        jobs = _push_jobs(F, d, lo, span, tau) if r == 0 else \
-            [job for pair in _PAIRS for job in _gap_jobs(problem, F, d, pair, lo, span, tau)]
-        new = [_refine_point(problem, X[k], F3, float(dk), keep, goal, keep_length=kl)
-               for k, F3, dk, keep, goal, kl in jobs]
-        new = [z for z in new if z is not None]
-        if not new:
+        X, F, n = _with_refined(problem, X, F, [
+            job for pair in _PAIRS for job in _gap_jobs(problem, F, d, pair, lo, span, tau)])
+        if not n:
             break
-        Xn = np.asarray(new)
-        Fn, ok = _evaluate(problem, Xn)
-        keep = _merged(F, Fn[ok])
-        X, F = np.vstack([X, Xn[ok]])[keep], np.vstack([F, Fn[ok]])[keep]
+    _, d = problem.collisions_and_clearance(X)
+    X, F, _ = _with_refined(problem, X, F, _slice_jobs(problem, F, d, lo, span, tau))
     return X, F
 
 
