@@ -699,6 +699,21 @@ def _polyline_cv_dist(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, wa
 
 
 @cached_njit(nogil=True)
+def _fill_waypoints(Wi, y, xs, origin, target, u, nrm):  # pragma: no cover - compiled
+    """Wi (m + 2, 2) = the global waypoints S, p_1..p_m, T of the y' values ``y`` (m,) on
+    the lines at ``xs`` (m + 2,), as ``PathModel.waypoints`` places them."""
+    m = y.shape[0]
+    for j in range(m + 2):
+        yj = 0.0 if (j == 0 or j == m + 1) else y[j - 1]
+        Wi[j, 0] = origin[0] + xs[j] * u[0] + yj * nrm[0]
+        Wi[j, 1] = origin[1] + xs[j] * u[1] + yj * nrm[1]
+    Wi[0, 0] = origin[0]  # exact endpoints, no rounding from the transform
+    Wi[0, 1] = origin[1]
+    Wi[m + 1, 0] = target[0]
+    Wi[m + 1, 1] = target[1]
+
+
+@cached_njit(nogil=True)
 def _paths_kernel(W, verts, offsets, owner, bbox, tol, walls, use_walls, want_dist, cv, dmin,
                   use_index, nbox, child, lo, hi, perm, nown, slack, n_obstacles):
     stamp = np.full(max(n_obstacles, 1), -1, np.int64)
@@ -729,31 +744,22 @@ def _encoded_kernel(X, xs, origin, target, u, nrm, alpha, verts, offsets, owner,
         smooth = 0.0
         pdx = 1.0
         pdy = 0.0  # the robot starts facing T: the x' axis
-        for j in range(m + 2):
-            y = 0.0 if (j == 0 or j == m + 1) else X[i, j - 1]
-            Wi[j, 0] = origin[0] + xs[j] * u[0] + y * nrm[0]
-            Wi[j, 1] = origin[1] + xs[j] * u[1] + y * nrm[1]
-            if j > 0:
-                yp = 0.0 if j == 1 else X[i, j - 2]
-                dx = xs[j] - xs[j - 1]
-                dy = y - yp
-                length += np.sqrt(dx * dx + dy * dy)
-                # j = 1: theta_0 against the x' axis; j >= 2: the turn at p_(j-1)
-                a = np.arctan2(abs(pdx * dy - pdy * dx), pdx * dx + pdy * dy) * deg
-                if a > smooth:
-                    smooth = a
-                pdx = dx
-                pdy = dy
-        Wi[0, 0] = origin[0]  # exact endpoints, no rounding from the transform
-        Wi[0, 1] = origin[1]
-        Wi[m + 1, 0] = target[0]
-        Wi[m + 1, 1] = target[1]
-        if use_index:
-            c, d = _path_cv_dist_index(Wi, verts, offsets, owner, bbox, tol, walls, use_walls,
-                                       True, nbox, child, lo, hi, perm, nown, slack, stamp,
-                                       i * (m + 2))
-        else:
-            c, d = _path_cv_dist(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, True)
+        for j in range(1, m + 2):
+            y = 0.0 if j == m + 1 else X[i, j - 1]
+            yp = 0.0 if j == 1 else X[i, j - 2]
+            dx = xs[j] - xs[j - 1]
+            dy = y - yp
+            length += np.sqrt(dx * dx + dy * dy)
+            # j = 1: theta_0 against the x' axis; j >= 2: the turn at p_(j-1)
+            a = np.arctan2(abs(pdx * dy - pdy * dx), pdx * dx + pdy * dy) * deg
+            if a > smooth:
+                smooth = a
+            pdx = dx
+            pdy = dy
+        _fill_waypoints(Wi, X[i], xs, origin, target, u, nrm)
+        c, d = _polyline_cv_dist(Wi, verts, offsets, owner, bbox, tol, walls, use_walls, True,
+                                 use_index, nbox, child, lo, hi, perm, nown, slack, stamp,
+                                 i * (m + 2))
         F[i, 0] = length
         F[i, 1] = smooth
         F[i, 2] = np.exp(-alpha * d)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from pymoo_hmobbpso.compiled import cached_njit
-from pymoo_hmobbpso.geometry import _polyline_cv_dist
+from pymoo_hmobbpso.geometry import _fill_waypoints, _polyline_cv_dist
 
 __all__ = ["away"]
 
@@ -31,12 +31,7 @@ def away(Y, xs, origin, target, u, normal, tie, share, h, K, ivlo, ivhi, ivstart
     W = np.empty((m + 2, 2))  # one path's global waypoints, S and T included
     probe = np.empty((2, 2))
     for r in range(n):
-        for j in range(m + 2):
-            y = 0.0 if (j == 0 or j == m + 1) else Y[r, j - 1]
-            for c in range(2):
-                W[j, c] = origin[c] + xs[j] * u[c] + y * normal[c]
-        W[0] = origin  # exact endpoints, no rounding from the transform
-        W[m + 1] = target
+        _fill_waypoints(W, Y[r], xs, origin, target, u, normal)
         k = 0
         best = np.inf
         for s in range(m + 1):  # the bottleneck: the first segment of least clearance
