@@ -245,7 +245,7 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
 
     Y = np.array(X, dtype=float)
     n, m = Y.shape
-    h = probe * _mean_extent(np.asarray(problem.xu - problem.xl, dtype=float).tobytes())
+    h = probe * float(np.mean(problem.xu - problem.xl))
     tie, share = random_state.random(n), random_state.random(n)
     P = _packed(intervals)
     sc = problem.scenario
@@ -256,12 +256,6 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
     away(Y, *frame, tie, share, h, K, P.lo, P.hi, P.start, *geo, *_walls_arg(problem.walls),
          *idx)
     return Y
-
-
-@lru_cache(maxsize=64)
-def _mean_extent(extents: bytes) -> float:
-    """The mean of the lines' extents (their float64 bytes): computed once per map."""
-    return float(np.mean(np.frombuffer(extents)))
 
 
 def ease_sharpest_turn(X: np.ndarray, random_state: np.random.Generator) -> np.ndarray:
