@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import stat
 from pathlib import Path
@@ -11,8 +12,8 @@ from typing import Any
 
 from pymoo_hmobbpso.errors import ScenarioError
 
-__all__ = ["COORD_LIMIT", "MIN_EXTENT", "MAX_FILE_BYTES", "read_bytes", "read_text",
-           "parse_json", "read_json"]
+__all__ = ["COORD_LIMIT", "MIN_EXTENT", "MAX_FILE_BYTES", "finite_number", "read_bytes",
+           "read_text", "parse_json", "read_json"]
 
 #: Largest coordinate magnitude accepted (bounds, start, target, vertices, radius).
 COORD_LIMIT = 1e9
@@ -20,6 +21,17 @@ COORD_LIMIT = 1e9
 MIN_EXTENT = 1e-6
 #: Largest scenario, GeoJSON or WKT file read (bytes).
 MAX_FILE_BYTES = 64 * 2**20
+
+
+def finite_number(v: Any) -> bool:
+    """Whether ``v`` read from a file is a number (int or float, not a boolean) with a finite
+    float value (an int of 400 digits is not: it overflows a float)."""
+    if not isinstance(v, (int, float)) or isinstance(v, bool):
+        return False
+    try:
+        return math.isfinite(v)
+    except OverflowError:
+        return False
 
 
 # ---------------------------------------------------------------------- reading files

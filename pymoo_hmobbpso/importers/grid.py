@@ -29,7 +29,12 @@ import shapely
 from shapely.geometry import Polygon
 
 from pymoo_hmobbpso.errors import ScenarioError
-from pymoo_hmobbpso.importers._common import COORD_LIMIT, read_bytes, read_text
+from pymoo_hmobbpso.importers._common import (
+    COORD_LIMIT,
+    finite_number,
+    read_bytes,
+    read_text,
+)
 
 __all__ = ["OccupancyGrid", "read_occupancy_grid", "grid_polygons", "scenario_args_from_grid",
            "write_occupancy_grid", "MODES", "MAX_YAML_BYTES", "MAX_GRID_CELLS", "MAX_GRID_BOXES"]
@@ -180,9 +185,8 @@ def _image_beside(yaml_path: Path, name: str) -> Path:
 
 def _number(value: Any, what: str, source: str, low: float = -COORD_LIMIT,
             high: float = COORD_LIMIT, low_open: bool = False) -> float:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-    x = float(value) if ok and abs(value) < 1e300 else float("nan")
-    if not ok or not np.isfinite(x) or x > high or (x <= low if low_open else x < low):
+    x = float(value) if finite_number(value) else float("nan")
+    if not np.isfinite(x) or x > high or (x <= low if low_open else x < low):
         interval = f"{'(' if low_open else '['}{low:g}, {high:g}]"
         raise ScenarioError(f"{source}: {what} must be a number in {interval}, got "
                             f"{str(value)[:60]!r}")

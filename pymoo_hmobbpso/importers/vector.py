@@ -16,7 +16,6 @@ system is accepted as planar. Files written by :meth:`Scenario.to_geojson` say
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -27,7 +26,7 @@ from shapely.errors import GEOSException
 from shapely.geometry import GeometryCollection, MultiPolygon, Polygon
 
 from pymoo_hmobbpso.errors import ScenarioError
-from pymoo_hmobbpso.importers._common import read_json, read_text
+from pymoo_hmobbpso.importers._common import finite_number, read_json, read_text
 
 __all__ = ["scenario_args_from_geojson", "scenario_args_from_wkt", "GEOGRAPHIC_CRS"]
 
@@ -35,19 +34,10 @@ __all__ = ["scenario_args_from_geojson", "scenario_args_from_wkt", "GEOGRAPHIC_C
 GEOGRAPHIC_CRS = ("4326", "crs84", "4269", "4258", "wgs84", "wgs 84")
 
 
-def _finite(c: Any) -> bool:
-    """Whether ``c`` is a JSON number (not a boolean) that is a finite float."""
-    if not isinstance(c, (int, float)) or isinstance(c, bool):
-        return False
-    try:
-        return math.isfinite(c)  # an int of 400 digits overflows a float
-    except OverflowError:
-        return False
-
-
 def _position(pos: Any, what: str) -> list[float]:
     """``[x, y]`` of a GeoJSON position ``[x, y]`` or ``[x, y, z]`` of finite numbers."""
-    if not (isinstance(pos, list) and 2 <= len(pos) <= 3 and all(_finite(c) for c in pos)):
+    if not (isinstance(pos, list) and 2 <= len(pos) <= 3
+            and all(finite_number(c) for c in pos)):
         raise ScenarioError(f"{what} must be [x, y] finite numbers, got {str(pos)[:60]}")
     return [pos[0], pos[1]]
 
@@ -200,11 +190,11 @@ def scenario_args_from_geojson(path_or_data: str | Path | dict,
     props = data.get("properties") if isinstance(data.get("properties"), dict) else {}
     if bounds is None and isinstance(data.get("bbox"), list) and len(data["bbox"]) == 4:
         bounds = data["bbox"]
-        if not all(_finite(c) for c in bounds):
+        if not all(finite_number(c) for c in bounds):
             raise ScenarioError(f"{src}: 'bbox' must be 4 finite numbers, got "
                                 f"{str(bounds)[:80]}")
     r = robot_radius if robot_radius is not None else props.get("robot_radius", 0.0)
-    if robot_radius is None and r is not None and not _finite(r):
+    if robot_radius is None and r is not None and not finite_number(r):
         raise ScenarioError(f"{src}: properties.robot_radius must be a number, got "
                             f"{str(r)[:60]!r}")
     nm = name if name is not None else (props.get("name") if isinstance(props.get("name"), str)
