@@ -244,6 +244,18 @@ def test_non_dominated_filter_matches_the_definition():
         assert len(keep) == len({tuple(F[k]) for k in keep})  # one per distinct value
 
 
+def test_merging_new_points_equals_the_full_filter():
+    """_merged(F, Fn) is _non_dominated(vstack([F, Fn])), rows and order, when F is a front:
+    new points equal to old ones, to each other, dominated or dominating included."""
+    rng = np.random.default_rng(7)
+    for _ in range(30):
+        P = rng.integers(0, 6, size=(80, 3)).astype(float)
+        F = P[front_module._non_dominated(P)]
+        Fn = np.vstack([rng.integers(0, 6, size=(12, 3)).astype(float), F[:2], F[:1]])
+        assert np.array_equal(front_module._merged(F, Fn),
+                              front_module._non_dominated(np.vstack([F, Fn])))
+
+
 @pytest.mark.parametrize("goal, col", [("turn", 1), ("clearance", 2)])
 def test_refinement_lowers_the_turn_or_raises_the_clearance(goal, col):
     """A lattice point improved in one bottleneck keeps the other (and its length when
