@@ -211,12 +211,25 @@ def test_endpoints_in_blocked_cells_and_no_free_cell(tmp_path):
 ])
 def test_bad_values_in_a_map_yaml_name_the_key(tmp_path, line, message):
     y = _write_map(tmp_path, np.full((8, 8), 254), target=[1, 4])
-    y.write_text(y.read_text() + line + "\n")
+    key = line.split(":")[0]  # replaced, not given twice (that is refused)
+    kept = [s for s in y.read_text().splitlines(True) if not s.startswith(f"{key}:")]
+    y.write_text("".join(kept) + line + "\n")
     if not line.startswith("start"):
         y.write_text(y.read_text() + "start: [0, 3]\n")
     with pytest.raises(ScenarioError, match=message) as exc:
         Scenario.load(str(y))
     assert "m.yaml" in str(exc.value)
+
+
+def test_a_key_given_twice_in_a_map_yaml_is_refused(tmp_path):
+    y = _write_map(tmp_path, np.full((8, 8), 254))  # resolution 0.5 on line 2
+    y.write_text(y.read_text() + "resolution: 5\n")  # PyYAML took the last one silently
+    with pytest.raises(ScenarioError, match=r"m.yaml: key 'resolution' is given twice "
+                       r"\(lines 2 and 7\)"):
+        read_occupancy_grid(y)
+    y.write_text("{image: m.pgm, resolution: 0.5, origin: [0, 0], image: m.pgm}\n")
+    with pytest.raises(ScenarioError, match=r"m.yaml: key 'image' is given twice"):
+        read_occupancy_grid(y)
 
 
 def test_exponent_numbers_in_a_map_yaml_are_numbers_as_for_map_server(tmp_path):

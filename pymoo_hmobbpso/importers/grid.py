@@ -125,8 +125,9 @@ _EXPONENT_FLOAT = r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]
 
 
 class _NoAliasLoader:
-    """A PyYAML safe loader that refuses anchors and aliases (no billion-laughs) and reads
-    ``5e-2`` as a number, as map_server does."""
+    """A PyYAML safe loader that refuses anchors and aliases (no billion-laughs) and a key
+    given twice in one mapping (PyYAML would keep the last one silently, another reader may
+    keep the first), and reads ``5e-2`` as a number, as map_server does."""
 
     @staticmethod
     def make():
@@ -139,6 +140,24 @@ class _NoAliasLoader:
                 if self.check_event(yaml.AliasEvent):
                     raise ScenarioError("YAML aliases (*name) are not accepted in a map file")
                 return super().compose_node(parent, index)
+
+            def construct_mapping(self, node, deep=False):  # noqa: D401
+                if isinstance(node, yaml.MappingNode):
+                    seen: dict[Any, int] = {}
+                    for key_node, _ in node.value:
+                        if key_node.tag == "tag:yaml.org,2002:merge":
+                            continue
+                        key = self.construct_object(key_node, deep=True)
+                        line = key_node.start_mark.line + 1
+                        try:
+                            if key in seen:
+                                raise ScenarioError(
+                                    f"key {str(key)[:60]!r} is given twice (lines "
+                                    f"{seen[key]} and {line}); keep one")
+                            seen[key] = line
+                        except TypeError:  # an unhashable key: PyYAML's own error follows
+                            continue
+                return super().construct_mapping(node, deep=deep)
 
         Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(_EXPONENT_FLOAT),
                                      list("-+0123456789."))
