@@ -64,6 +64,43 @@ def test_negate_thresholds_and_modes(tmp_path):
     assert g.unknown[0].tolist() == [False, False, True, False, False, True]
 
 
+def test_16_bit_and_float_images_use_their_whole_range(tmp_path):
+    y = _write_map(tmp_path, np.full((1, 4), 254))
+    px = np.array([[0, 254, 32768, 65535]])  # 254 of 65535 is nearly black, not white
+    (tmp_path / "m.pgm").write_bytes(b"P5 4 1 65535\n" + px.astype(">u2").tobytes())
+    Image.fromarray(px.astype(np.uint16)).save(tmp_path / "m16.png")  # Pillow mode I;16
+    for path in (y, tmp_path / "m16.png"):
+        g, _ = read_occupancy_grid(path)  # occ = 1 - p / 65535: 1, 0.996, 0.5, 0
+        assert g.occupied[0].tolist() == [True, True, False, False], path
+        assert g.unknown[0].tolist() == [False, False, True, False], path
+    dark = np.array([[0, 100, 254, 255]])  # a 16-bit PGM below 256 was read as 8-bit
+    (tmp_path / "m.pgm").write_bytes(b"P5 4 1 65535\n" + dark.astype(">u2").tobytes())
+    assert read_occupancy_grid(y)[0].occupied.all()
+    f = tmp_path / "f.tif"
+    Image.fromarray(np.array([[0.0, 0.3, 0.5, 1.0]], dtype=np.float32)).save(f)
+    g, _ = read_occupancy_grid(f)  # occ = 1 - p: 1, 0.7, 0.5, 0 (all were nearly black)
+    assert g.occupied[0].tolist() == [True, True, False, False]
+    assert g.unknown[0].tolist() == [False, False, True, False]
+    g, _ = read_occupancy_grid(f, negate=1)
+    assert g.occupied[0].tolist() == [False, False, False, True]
+
+
+@pytest.mark.parametrize("pixels, message", [
+    (np.array([[0.0, 1.0, 2.0]], dtype=np.float32),
+     r"f.tif: a floating-point image has pixel values from 0 to 2; they must lie in \[0, 1\]"),
+    (np.array([[0.0, np.nan, 1.0]], dtype=np.float32), r"f.tif: .* non-finite pixel value"),
+    (np.array([[0.0, 254.0]], dtype=np.float32), r"from 0 to 254; .* \[0, 1\]"),
+    (np.array([[0, 70_000]], dtype=np.int32),  # read as white, 70,000 > 65535
+     r"f.tif: an integer image has pixel values from 0 to 70000; .* \[0, 65535\]"),
+    (np.array([[-1, 100]], dtype=np.int32), r"from -1 to 100; .* \[0, 65535\]"),
+])
+def test_images_outside_their_range_are_refused(tmp_path, pixels, message):
+    f = tmp_path / "f.tif"
+    Image.fromarray(pixels).save(f)
+    with pytest.raises(ScenarioError, match=message):
+        read_occupancy_grid(f)
+
+
 def test_bare_image_and_png_with_resolution(tmp_path):
     px = np.full((10, 10), 254, dtype=np.uint8)
     px[4:6, 4:6] = 0

@@ -214,7 +214,13 @@ def _number(value: Any, what: str, source: str, low: float = -COORD_LIMIT,
 
 def _read_image(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     """(luminance 0..255, alpha 0..255 or None) of an image file: uint8 for 8-bit images
-    (an eighth of the memory of floats), float for 16-bit and float images."""
+    (an eighth of the memory of floats), float for 16-bit and float images.
+
+    A 16-bit (or wider integer) image holds 0 (black) .. 65535 (white), scaled by 255/65535
+    whatever its largest value (Pillow opens a 16-bit PGM of any maxval at that scale); a
+    float image holds 0 (black) .. 1 (white). Values outside that range, or NaN/inf, are a
+    ScenarioError naming the file: map_server's rule would read them as all black or white.
+    """
     from PIL import Image, UnidentifiedImageError
 
     data = read_bytes(path, "map image", MAX_IMAGE_BYTES)
@@ -238,9 +244,22 @@ def _read_image(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     if w == 0 or h == 0:
         raise ScenarioError(f"{path}: the image is empty")
     mode = img.mode
-    if mode in ("I;16", "I;16B", "I;16L", "I", "F"):
+    if mode in ("I", "F") or mode.startswith("I;16"):
         arr = np.asarray(img, dtype=float)
-        top = 65535.0 if mode.startswith("I;16") or arr.max(initial=0) > 255 else 255.0
+        if mode == "F":
+            top, kind = 1.0, "a floating-point image"
+            if not np.isfinite(arr).all():
+                raise ScenarioError(f"{path}: {kind} has a non-finite pixel value (NaN or "
+                                    f"inf); its values must lie in [0, 1] (0 black, 1 white)")
+        else:
+            top, kind = 65535.0, ("a 16-bit image" if mode.startswith("I;16")
+                                  else "an integer image")
+        lo, hi = float(arr.min()), float(arr.max())
+        if lo < 0.0 or hi > top:
+            raise ScenarioError(
+                f"{path}: {kind} has pixel values from {lo:g} to {hi:g}; they must lie in "
+                f"[0, {top:g}] (0 black, {top:g} white): rescale the image or save it as an "
+                f"8-bit grayscale image")
         return arr * (255.0 / top), None
     if mode == "1":
         return np.asarray(img.convert("L"), dtype=np.uint8), None
