@@ -33,7 +33,9 @@ from pymoo_hmobbpso.geometry import ConvexParts, convex_decomposition, touch_tol
 from pymoo_hmobbpso.importers._common import (
     COORD_LIMIT,
     MAX_FILE_BYTES,
+    MAX_OBSTACLES,
     MIN_EXTENT,
+    check_obstacle_count,
     read_json,
 )
 
@@ -41,7 +43,7 @@ from pymoo_hmobbpso.importers._common import (
 FORMAT_VERSION = 2
 
 __all__ = ["Scenario", "ScenarioError", "FORMAT_VERSION", "COORD_LIMIT", "MIN_EXTENT",
-           "MAX_FILE_BYTES"]
+           "MAX_FILE_BYTES", "MAX_OBSTACLES"]
 
 
 def _plain(p: Any) -> tuple[float, ...]:
@@ -354,6 +356,7 @@ class Scenario:
         obstacles = data["obstacles"]
         if not isinstance(obstacles, list):
             raise ScenarioError(f"{source}: 'obstacles' must be a list of polygons")
+        check_obstacle_count(len(obstacles), source)
         polys: list[Any] = []
         for k, o in enumerate(obstacles):
             holes: list = []

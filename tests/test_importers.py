@@ -465,6 +465,32 @@ def test_import_show_and_run_on_a_grid(tmp_path, capsys):
     assert "no start given" in capsys.readouterr().err
 
 
+def _many(kind, n):
+    """A file of ``n`` zero-area triangles (each would be refused as such): scenario JSON,
+    GeoJSON (a MultiPolygon in a collection) or WKT."""
+    if kind == "json":
+        return json.dumps({"start": [1, 1], "target": [9, 9], "obstacles": [[[5, 5]] * 3] * n})
+    if kind == "geojson":
+        multi = {"type": "MultiPolygon", "coordinates": [[[[5, 5]] * 4]] * (n - 1)}
+        return json.dumps({"type": "GeometryCollection", "geometries": [
+            multi, {"type": "Polygon", "coordinates": [[[5, 5]] * 4]}],
+            "properties": {"coordinates": "planar"}})
+    return ("GEOMETRYCOLLECTION (MULTIPOLYGON (" + ", ".join(["((5 5, 5 5, 5 5, 5 5))"] * (n - 1))
+            + "), POLYGON ((5 5, 5 5, 5 5, 5 5)))")
+
+
+@pytest.mark.parametrize("kind", ["json", "geojson", "wkt"])
+def test_more_obstacles_than_the_limit_are_refused_before_checking_them(tmp_path, kind):
+    p = tmp_path / f"many.{kind}"
+    p.write_text(_many(kind, 50_001))  # 1.6 million took over 10 minutes
+    with pytest.raises(ScenarioError, match=rf"many.{kind}: 50,001 obstacles, over the limit "
+                       r"of 50,000"):
+        Scenario.load(str(p), start=(1, 1), target=(9, 9))
+    p.write_text(_many(kind, 3))
+    with pytest.raises(ScenarioError, match=r"zero area|distinct vertices"):
+        Scenario.load(str(p), start=(1, 1), target=(9, 9))
+
+
 def test_deeply_nested_wkt_is_refused_before_parsing(tmp_path):
     p = tmp_path / "deep.wkt"
     p.write_text("GEOMETRYCOLLECTION (" * 100_000 + "POINT (0 0)" + ")" * 100_000)

@@ -12,8 +12,8 @@ from typing import Any
 
 from pymoo_hmobbpso.errors import ScenarioError
 
-__all__ = ["COORD_LIMIT", "MIN_EXTENT", "MAX_FILE_BYTES", "finite_number", "read_bytes",
-           "read_text", "parse_json", "read_json"]
+__all__ = ["COORD_LIMIT", "MIN_EXTENT", "MAX_FILE_BYTES", "MAX_OBSTACLES", "finite_number",
+           "check_obstacle_count", "read_bytes", "read_text", "parse_json", "read_json"]
 
 #: Largest coordinate magnitude accepted (bounds, start, target, vertices, radius).
 COORD_LIMIT = 1e9
@@ -21,6 +21,11 @@ COORD_LIMIT = 1e9
 MIN_EXTENT = 1e-6
 #: Largest scenario, GeoJSON or WKT file read (bytes).
 MAX_FILE_BYTES = 64 * 2**20
+#: Most obstacles a scenario, GeoJSON or WKT file may hold (polygons; holes not counted).
+#: Each is checked and decomposed on its own, about 0.2 ms apiece: 20,000 triangles load in
+#: 4 s, while the 1.6 million that fit in MAX_FILE_BYTES took over 10 minutes. The same
+#: number as the grid reader's MAX_GRID_BOXES.
+MAX_OBSTACLES = 50_000
 
 
 def finite_number(v: Any) -> bool:
@@ -32,6 +37,15 @@ def finite_number(v: Any) -> bool:
         return math.isfinite(v)
     except OverflowError:
         return False
+
+
+def check_obstacle_count(count: int, source: str) -> None:
+    """A ScenarioError naming ``source`` when ``count`` (counted before any geometry work)
+    is over :data:`MAX_OBSTACLES`."""
+    if count > MAX_OBSTACLES:
+        raise ScenarioError(
+            f"{source}: {count:,} obstacles, over the limit of {MAX_OBSTACLES:,}; merge or "
+            f"simplify them, or crop the map, first")
 
 
 # ---------------------------------------------------------------------- reading files

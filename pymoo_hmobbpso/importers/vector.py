@@ -26,7 +26,12 @@ from shapely.errors import GEOSException
 from shapely.geometry import GeometryCollection, MultiPolygon, Polygon
 
 from pymoo_hmobbpso.errors import ScenarioError
-from pymoo_hmobbpso.importers._common import finite_number, read_json, read_text
+from pymoo_hmobbpso.importers._common import (
+    check_obstacle_count,
+    finite_number,
+    read_json,
+    read_text,
+)
 
 __all__ = ["scenario_args_from_geojson", "scenario_args_from_wkt", "GEOGRAPHIC_CRS"]
 
@@ -80,6 +85,22 @@ def _geometry(g: Any, what: str, obstacles: list, points: dict, role: Any, depth
         raise ScenarioError(
             f"{what}: geometry type {str(kind)[:40]!r} is not supported (Polygon, "
             f"MultiPolygon, GeometryCollection; Point features with role start/target)")
+
+
+def _count_polygons(g: Any, depth: int = 0) -> int:
+    """The obstacles :func:`_geometry` would make of ``g``, counted without reading a
+    position (what is malformed is reported by ``_geometry``)."""
+    if not isinstance(g, dict):
+        return 0
+    kind = g.get("type")
+    if kind == "Polygon":
+        return 1
+    if kind == "MultiPolygon":
+        cs = g.get("coordinates")
+        return len(cs) if isinstance(cs, list) else 0
+    if kind == "GeometryCollection" and depth < 8 and isinstance(g.get("geometries"), list):
+        return sum(_count_polygons(sub, depth + 1) for sub in g["geometries"])
+    return 0
 
 
 def _crs_name(data: dict) -> str | None:
@@ -177,6 +198,8 @@ def scenario_args_from_geojson(path_or_data: str | Path | dict,
         feats = [data]
     else:
         feats = [{"type": "Feature", "geometry": data, "properties": {}}]
+    check_obstacle_count(sum(_count_polygons(f.get("geometry")) for f in feats
+                             if isinstance(f, dict)), src)
     for k, f in enumerate(feats):
         if not isinstance(f, dict) or f.get("type") != "Feature":
             raise ScenarioError(f"{src}: feature {k} is not a GeoJSON Feature")
@@ -202,6 +225,22 @@ def scenario_args_from_geojson(path_or_data: str | Path | dict,
     return _build(obstacles, start if start is not None else points.get("start"),
                   target if target is not None else points.get("target"), bounds,
                   r if r is not None else 0.0, nm, src)
+
+
+def _wkt_count(g: Any) -> int:
+    """The polygons :func:`_wkt_obstacles` would list, counted by GEOS (no Python loop per
+    polygon)."""
+    if isinstance(g, Polygon):
+        return 1
+    if isinstance(g, MultiPolygon):
+        return int(shapely.get_num_geometries(g))
+    if isinstance(g, GeometryCollection):
+        parts = shapely.get_parts(g)
+        kind = shapely.get_type_id(parts)
+        return (int(np.count_nonzero(kind == 3))
+                + int(shapely.get_num_geometries(parts[kind == 6]).sum())
+                + sum(_wkt_count(sub) for sub in parts[kind == 7]))
+    return 0
 
 
 def _wkt_obstacles(g: Any, source: str) -> list:
@@ -258,6 +297,7 @@ def scenario_args_from_wkt(text_or_path: str | Path, start: Sequence[float],
                             ) from None
     if g is None or g.is_empty:
         raise ScenarioError(f"{src}: the WKT holds no geometry")
+    check_obstacle_count(_wkt_count(g), src)
     polys = _wkt_obstacles(g, src)
     for k, poly in enumerate(polys):
         if not np.all(np.isfinite(shapely.get_coordinates(poly))):
