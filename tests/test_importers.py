@@ -444,6 +444,28 @@ def test_wkt(tmp_path):
         Scenario.from_wkt("LINESTRING (0 0, 1 1)", start=(0, 0), target=(1, 1))
 
 
+@pytest.mark.parametrize("wkt", [
+    "POLYGON Z ((40 40 1, 60 40 1, 60 60 2, 40 60 2, 40 40 1), (45 45 0, 55 45 0, 55 55 0, "
+    "45 55 0, 45 45 0))",
+    "MULTIPOLYGON Z (((40 40 1, 60 40 1, 60 60 2, 40 60 2, 40 40 1), (45 45 0, 55 45 0, "
+    "55 55 0, 45 55 0, 45 45 0)))",
+    "POLYGON M ((40 40 7, 60 40 7, 60 60 7, 40 60 7, 40 40 7), (45 45 7, 55 45 7, 55 55 7, "
+    "45 55 7, 45 45 7))",
+    "POLYGON ZM ((40 40 1 7, 60 40 1 7, 60 60 1 7, 40 60 1 7, 40 40 1 7), (45 45 1 7, "
+    "55 45 1 7, 55 55 1 7, 45 55 1 7, 45 45 1 7))",
+])
+def test_wkt_z_and_m_are_dropped_as_geojson_z(wkt):
+    flat = Scenario.from_wkt("POLYGON ((40 40, 60 40, 60 60, 40 60, 40 40), (45 45, 55 45, "
+                             "55 55, 45 55, 45 45))", start=(10, 10), target=(50, 50),
+                             bounds=(0, 0, 100, 100))
+    geo = Scenario.from_geojson({"type": "Polygon", "coordinates": [
+        [[40, 40, 1], [60, 40, 1], [60, 60, 2], [40, 60, 2], [40, 40, 1]],
+        [[45, 45, 0], [55, 45, 0], [55, 55, 0], [45, 55, 0], [45, 45, 0]]]},
+        start=(10, 10), target=(50, 50), bounds=(0, 0, 100, 100))
+    sc = Scenario.from_wkt(wkt, start=(10, 10), target=(50, 50), bounds=(0, 0, 100, 100))
+    assert sc.to_dict()["obstacles"] == flat.to_dict()["obstacles"] == geo.to_dict()["obstacles"]
+
+
 # ---------------------------------------------------------------------- command line
 def test_import_show_and_run_on_a_grid(tmp_path, capsys):
     px = np.full((40, 60), 254)

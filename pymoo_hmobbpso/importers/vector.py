@@ -1,5 +1,7 @@
 """GeoJSON and WKT in: Polygon and MultiPolygon geometries (holes kept) as obstacles.
 
+Only x, y are read: a GeoJSON position's z and a WKT vertex's z and m are dropped.
+
 Projection rule: coordinates are taken as planar x, y in the workspace's units. GeoJSON
 (RFC 7946) normally holds longitude/latitude in degrees, which a path planner cannot use
 as metres, so data that looks like it is refused with a :class:`ScenarioError`:
@@ -278,7 +280,11 @@ def scenario_args_from_wkt(text_or_path: str | Path, start: Sequence[float],
                            robot_radius: float = 0.0, name: str | None = None
                            ) -> tuple[dict[str, Any], str]:
     """The Scenario arguments of WKT text or a ``.wkt`` file (Polygon, MultiPolygon or a
-    GeometryCollection of them; holes kept; planar coordinates), and the source's name."""
+    GeometryCollection of them; holes kept; planar coordinates), and the source's name.
+
+    Geometries with z and/or m values (``POLYGON Z``, ``MULTIPOLYGON M``, ``POLYGON ZM``, or
+    three numbers per vertex) are read as their x, y: the extra values are dropped, as the
+    GeoJSON reader drops a position's z."""
     s = str(text_or_path)
     if isinstance(text_or_path, Path) or s.lower().endswith(".wkt") or (
             "(" not in s and Path(s).exists()):
@@ -298,7 +304,7 @@ def scenario_args_from_wkt(text_or_path: str | Path, start: Sequence[float],
     if g is None or g.is_empty:
         raise ScenarioError(f"{src}: the WKT holds no geometry")
     check_obstacle_count(_wkt_count(g), src)
-    polys = _wkt_obstacles(g, src)
+    polys = _wkt_obstacles(shapely.force_2d(g), src)  # z and m dropped, as from GeoJSON
     for k, poly in enumerate(polys):
         if not np.all(np.isfinite(shapely.get_coordinates(poly))):
             raise ScenarioError(f"{src}: polygon {k} has a non-finite coordinate (NaN, inf, "
