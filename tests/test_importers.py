@@ -64,6 +64,43 @@ def test_negate_thresholds_and_modes(tmp_path):
     assert g.unknown[0].tolist() == [False, False, True, False, False, True]
 
 
+def test_16_bit_and_float_images_use_their_whole_range(tmp_path):
+    y = _write_map(tmp_path, np.full((1, 4), 254))
+    px = np.array([[0, 254, 32768, 65535]])  # 254 of 65535 is nearly black, not white
+    (tmp_path / "m.pgm").write_bytes(b"P5 4 1 65535\n" + px.astype(">u2").tobytes())
+    Image.fromarray(px.astype(np.uint16)).save(tmp_path / "m16.png")  # Pillow mode I;16
+    for path in (y, tmp_path / "m16.png"):
+        g, _ = read_occupancy_grid(path)  # occ = 1 - p / 65535: 1, 0.996, 0.5, 0
+        assert g.occupied[0].tolist() == [True, True, False, False], path
+        assert g.unknown[0].tolist() == [False, False, True, False], path
+    dark = np.array([[0, 100, 254, 255]])  # a 16-bit PGM below 256 was read as 8-bit
+    (tmp_path / "m.pgm").write_bytes(b"P5 4 1 65535\n" + dark.astype(">u2").tobytes())
+    assert read_occupancy_grid(y)[0].occupied.all()
+    f = tmp_path / "f.tif"
+    Image.fromarray(np.array([[0.0, 0.3, 0.5, 1.0]], dtype=np.float32)).save(f)
+    g, _ = read_occupancy_grid(f)  # occ = 1 - p: 1, 0.7, 0.5, 0 (all were nearly black)
+    assert g.occupied[0].tolist() == [True, True, False, False]
+    assert g.unknown[0].tolist() == [False, False, True, False]
+    g, _ = read_occupancy_grid(f, negate=1)
+    assert g.occupied[0].tolist() == [False, False, False, True]
+
+
+@pytest.mark.parametrize("pixels, message", [
+    (np.array([[0.0, 1.0, 2.0]], dtype=np.float32),
+     r"f.tif: a floating-point image has pixel values from 0 to 2; they must lie in \[0, 1\]"),
+    (np.array([[0.0, np.nan, 1.0]], dtype=np.float32), r"f.tif: .* non-finite pixel value"),
+    (np.array([[0.0, 254.0]], dtype=np.float32), r"from 0 to 254; .* \[0, 1\]"),
+    (np.array([[0, 70_000]], dtype=np.int32),  # read as white, 70,000 > 65535
+     r"f.tif: an integer image has pixel values from 0 to 70000; .* \[0, 65535\]"),
+    (np.array([[-1, 100]], dtype=np.int32), r"from -1 to 100; .* \[0, 65535\]"),
+])
+def test_images_outside_their_range_are_refused(tmp_path, pixels, message):
+    f = tmp_path / "f.tif"
+    Image.fromarray(pixels).save(f)
+    with pytest.raises(ScenarioError, match=message):
+        read_occupancy_grid(f)
+
+
 def test_bare_image_and_png_with_resolution(tmp_path):
     px = np.full((10, 10), 254, dtype=np.uint8)
     px[4:6, 4:6] = 0
@@ -211,12 +248,25 @@ def test_endpoints_in_blocked_cells_and_no_free_cell(tmp_path):
 ])
 def test_bad_values_in_a_map_yaml_name_the_key(tmp_path, line, message):
     y = _write_map(tmp_path, np.full((8, 8), 254), target=[1, 4])
-    y.write_text(y.read_text() + line + "\n")
+    key = line.split(":")[0]  # replaced, not given twice (that is refused)
+    kept = [s for s in y.read_text().splitlines(True) if not s.startswith(f"{key}:")]
+    y.write_text("".join(kept) + line + "\n")
     if not line.startswith("start"):
         y.write_text(y.read_text() + "start: [0, 3]\n")
     with pytest.raises(ScenarioError, match=message) as exc:
         Scenario.load(str(y))
     assert "m.yaml" in str(exc.value)
+
+
+def test_a_key_given_twice_in_a_map_yaml_is_refused(tmp_path):
+    y = _write_map(tmp_path, np.full((8, 8), 254))  # resolution 0.5 on line 2
+    y.write_text(y.read_text() + "resolution: 5\n")  # PyYAML took the last one silently
+    with pytest.raises(ScenarioError, match=r"m.yaml: key 'resolution' is given twice "
+                       r"\(lines 2 and 7\)"):
+        read_occupancy_grid(y)
+    y.write_text("{image: m.pgm, resolution: 0.5, origin: [0, 0], image: m.pgm}\n")
+    with pytest.raises(ScenarioError, match=r"m.yaml: key 'image' is given twice"):
+        read_occupancy_grid(y)
 
 
 def test_exponent_numbers_in_a_map_yaml_are_numbers_as_for_map_server(tmp_path):
@@ -394,6 +444,28 @@ def test_wkt(tmp_path):
         Scenario.from_wkt("LINESTRING (0 0, 1 1)", start=(0, 0), target=(1, 1))
 
 
+@pytest.mark.parametrize("wkt", [
+    "POLYGON Z ((40 40 1, 60 40 1, 60 60 2, 40 60 2, 40 40 1), (45 45 0, 55 45 0, 55 55 0, "
+    "45 55 0, 45 45 0))",
+    "MULTIPOLYGON Z (((40 40 1, 60 40 1, 60 60 2, 40 60 2, 40 40 1), (45 45 0, 55 45 0, "
+    "55 55 0, 45 55 0, 45 45 0)))",
+    "POLYGON M ((40 40 7, 60 40 7, 60 60 7, 40 60 7, 40 40 7), (45 45 7, 55 45 7, 55 55 7, "
+    "45 55 7, 45 45 7))",
+    "POLYGON ZM ((40 40 1 7, 60 40 1 7, 60 60 1 7, 40 60 1 7, 40 40 1 7), (45 45 1 7, "
+    "55 45 1 7, 55 55 1 7, 45 55 1 7, 45 45 1 7))",
+])
+def test_wkt_z_and_m_are_dropped_as_geojson_z(wkt):
+    flat = Scenario.from_wkt("POLYGON ((40 40, 60 40, 60 60, 40 60, 40 40), (45 45, 55 45, "
+                             "55 55, 45 55, 45 45))", start=(10, 10), target=(50, 50),
+                             bounds=(0, 0, 100, 100))
+    geo = Scenario.from_geojson({"type": "Polygon", "coordinates": [
+        [[40, 40, 1], [60, 40, 1], [60, 60, 2], [40, 60, 2], [40, 40, 1]],
+        [[45, 45, 0], [55, 45, 0], [55, 55, 0], [45, 55, 0], [45, 45, 0]]]},
+        start=(10, 10), target=(50, 50), bounds=(0, 0, 100, 100))
+    sc = Scenario.from_wkt(wkt, start=(10, 10), target=(50, 50), bounds=(0, 0, 100, 100))
+    assert sc.to_dict()["obstacles"] == flat.to_dict()["obstacles"] == geo.to_dict()["obstacles"]
+
+
 # ---------------------------------------------------------------------- command line
 def test_import_show_and_run_on_a_grid(tmp_path, capsys):
     px = np.full((40, 60), 254)
@@ -413,6 +485,32 @@ def test_import_show_and_run_on_a_grid(tmp_path, capsys):
                      "--n-gen", "5", "--pop-size", "10", "-q", "-o", str(tmp_path / "r")]) in (0, 3)
     assert cli.main(["import", str(y), "-o", str(out)]) == 1
     assert "no start given" in capsys.readouterr().err
+
+
+def _many(kind, n):
+    """A file of ``n`` zero-area triangles (each would be refused as such): scenario JSON,
+    GeoJSON (a MultiPolygon in a collection) or WKT."""
+    if kind == "json":
+        return json.dumps({"start": [1, 1], "target": [9, 9], "obstacles": [[[5, 5]] * 3] * n})
+    if kind == "geojson":
+        multi = {"type": "MultiPolygon", "coordinates": [[[[5, 5]] * 4]] * (n - 1)}
+        return json.dumps({"type": "GeometryCollection", "geometries": [
+            multi, {"type": "Polygon", "coordinates": [[[5, 5]] * 4]}],
+            "properties": {"coordinates": "planar"}})
+    return ("GEOMETRYCOLLECTION (MULTIPOLYGON (" + ", ".join(["((5 5, 5 5, 5 5, 5 5))"] * (n - 1))
+            + "), POLYGON ((5 5, 5 5, 5 5, 5 5)))")
+
+
+@pytest.mark.parametrize("kind", ["json", "geojson", "wkt"])
+def test_more_obstacles_than_the_limit_are_refused_before_checking_them(tmp_path, kind):
+    p = tmp_path / f"many.{kind}"
+    p.write_text(_many(kind, 50_001))  # 1.6 million took over 10 minutes
+    with pytest.raises(ScenarioError, match=rf"many.{kind}: 50,001 obstacles, over the limit "
+                       r"of 50,000"):
+        Scenario.load(str(p), start=(1, 1), target=(9, 9))
+    p.write_text(_many(kind, 3))
+    with pytest.raises(ScenarioError, match=r"zero area|distinct vertices"):
+        Scenario.load(str(p), start=(1, 1), target=(9, 9))
 
 
 def test_deeply_nested_wkt_is_refused_before_parsing(tmp_path):
