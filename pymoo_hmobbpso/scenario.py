@@ -227,7 +227,11 @@ class Scenario:
         self._given = [_polygon(v, h, f"obstacle {k}")
                        for k, (v, h) in enumerate(zip(shells, holes, strict=True))]
         area = box(*self.bounds)
+        x0, y0, x1, y1 = self.bounds
         for k, poly in enumerate(self._given):
+            bx0, by0, bx1, by1 = poly.bounds
+            if bx0 >= x0 and by0 >= y0 and bx1 <= x1 and by1 <= y1:
+                continue  # inside the bounds (its area is positive): no overlay needed
             if not poly.intersects(area) or poly.intersection(area).area <= 0:
                 raise ScenarioError(
                     f"obstacle {k} lies entirely outside the workspace bounds {self.bounds}"

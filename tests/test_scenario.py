@@ -55,6 +55,8 @@ def test_attributes_keep_the_input():
         (dict(start=(30, 30), target=(30, 30)), r"start and target are the same point"),
         (dict(obstacles=[SQUARE, [(120, 120), (130, 120), (130, 130)]]),
          r"obstacle 1 lies entirely outside the workspace bounds"),
+        (dict(obstacles=[SQUARE, [(100, 10), (110, 10), (110, 20), (100, 20)]]),
+         r"obstacle 1 lies entirely outside the workspace bounds"),  # touches the edge only
         (dict(bounds=(0, 0, -1, 100)), r"xmin < xmax"),
         (dict(bounds=(0, 0, 100)), r"bounds must be \(xmin, ymin, xmax, ymax\)"),
         (dict(bounds=(0, 0, math.inf, 100)), r"bounds has a non-finite value"),
