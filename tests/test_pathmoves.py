@@ -15,6 +15,7 @@ from pymoo_hmobbpso.swarm.pathclasses import ClassBests, classes_of
 from pymoo_hmobbpso.swarm.pathmoves import (
     PathSampling,
     away_from_obstacles,
+    clipped_turns,
     detours,
     ease_sharpest_turn,
     free_intervals,
@@ -178,6 +179,21 @@ def test_moves_toward_a_fitted_smooth_curve_keep_smooth_curves_and_smooth_rough_
     d0, d1 = np.linalg.norm(R - S, axis=1), np.linalg.norm(T - S, axis=1)  # L2: a projection
     assert np.all(d1 <= d0 + 1e-9)  # a share of the way toward the fit, no further
     assert np.mean(clut.smoothness(T) < clut.smoothness(R)) > 0.8
+
+
+def test_clipping_turns_flattens_the_sharpest_turn_and_keeps_the_bend(clut):
+    rng = np.random.default_rng(11)
+    X = random_paths(clut, 2000, rng)
+    C = clipped_turns(X, clut, rng)
+    s0, s1 = clut.smoothness(X), clut.smoothness(C)
+    assert np.mean(s1 < s0) > 0.9 and np.median(s1 / s0) < 0.9  # the closure may undo a few
+    # an arc with a kink: the kink is flattened, the arc stays on its side of ST
+    y = np.repeat(20.0 * np.sin(np.pi * clut.line_x / clut.st_length)[None], 20, axis=0)
+    y[:, 2] += 6.0
+    k = clipped_turns(y, clut, rng)
+    assert np.all(clut.smoothness(k) < clut.smoothness(y)) and np.all(k > 1.0)
+    # headings summed back from S and the end put back on ST: a path along ST stays there
+    assert np.allclose(clipped_turns(np.zeros((3, clut.n_lines)), clut, rng), 0.0)
 
 
 def test_fitted_curve_moves_change_paths_on_few_lines_too():

@@ -19,7 +19,8 @@ because an ablation at equal evaluations showed it helps (``docs/algorithms.md``
   leaders pull the swarm to the archive's dense parts and leave gaps (MW3, and the
   cluttered map);
 - for :class:`~pymoo_hmobbpso.PathPlanning`, path-aware local moves of feasible paths
-  (shortcuts, string pulling, moves toward a fitted smooth curve, moves toward the
+  (shortcuts, string pulling, moves toward a fitted smooth curve, turns clipped to a
+  share of the sharpest, moves toward the
   centres of the lines' free intervals, the segment nearest to an obstacle moved away from it,
   :mod:`pymoo_hmobbpso.swarm.pathmoves`), part of them from the shortest path of each
   route class (:mod:`pymoo_hmobbpso.swarm.pathclasses`), and, for paths that still
@@ -253,9 +254,14 @@ class HMOBBPSO2(Algorithm):
         interval of its line (``pathmoves.unblocked``; default 0.9; a collision-free path
         keeps its other move).
 
+    clip_moves
+        Share of the path moves that clip the path's turns to a random share of its sharpest
+        and close it again at T (``pathmoves.clipped_turns``; default 0.2).
+
     The shares of the targeted moves are drawn one after the other for each candidate, a
-    later one replacing an earlier one (centres, bottleneck, fitted curve, unblocking), so
-    with the defaults about 0.13 of the moves are centre moves and 0.16 bottleneck moves.
+    later one replacing an earlier one (centres, bottleneck, fitted curve, clipped turns,
+    unblocking), so with the defaults about 0.10 of the moves are centre moves, 0.13
+    bottleneck moves and 0.16 fitted-curve moves.
     class_moves
         Share of the path moves that start from the shortest known path of a route class
         (:mod:`pymoo_hmobbpso.swarm.pathclasses`) instead of an archive member (default 0.3).
@@ -302,6 +308,7 @@ class HMOBBPSO2(Algorithm):
         away_moves: float = 0.2,
         unblock_moves: float = 0.9,
         fit_moves: float = 0.2,
+        clip_moves: float = 0.2,
         class_moves: float = 0.3,
         sparse_moves: bool = True,
         blend_moves: float = 0.0,
@@ -337,6 +344,7 @@ class HMOBBPSO2(Algorithm):
         self.away_moves = check_probability(away_moves, "away_moves")
         self.unblock_moves = check_probability(unblock_moves, "unblock_moves")
         self.fit_moves = check_probability(fit_moves, "fit_moves")
+        self.clip_moves = check_probability(clip_moves, "clip_moves")
         self.class_moves = check_probability(class_moves, "class_moves")
         self.sparse_moves = bool(sparse_moves)
         self.blend_moves = check_probability(blend_moves, "blend_moves")
@@ -568,7 +576,7 @@ class HMOBBPSO2(Algorithm):
             rows = np.concatenate(shifted)
             L, _ = path_moves(np.vstack(sources), 0, self.xl, self.xu, rng, *extra,
                               origin=rows, unblock=self.unblock_moves if n_pb else 0.0,
-                              fit=self.fit_moves)
+                              fit=self.fit_moves, clip=self.clip_moves)
             parts.append(L)
             who = np.full(len(rows), -1)
             if n_pb:  # moves of personal bests remember whose

@@ -94,6 +94,7 @@ def path_moves(
     origin: np.ndarray | None = None,
     unblock: float = 0.0,
     fit: float = 0.0,
+    clip: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``n`` candidates from the paths ``X`` (n_a, m): (candidates (n, m), origin (n,)).
 
@@ -105,7 +106,8 @@ def path_moves(
     Then, each with its own probability and a later one replacing an earlier one: a detour
     (``jump``), an easing of the sharpest turn (``smooth``), a move toward the interval
     centres (``clear``), a bottleneck move (``away``), a move toward a fitted smooth curve
-    (``fit``), and for a colliding source path an unblocking move (``unblock``); the moves
+    (``fit``), turns clipped (``clip``), and for a colliding source path an unblocking move
+    (``unblock``); the moves
     that read the map need ``intervals`` and ``problem``. Results are clipped to the
     bounds. ``origin`` is the row each came from.
     """
@@ -142,6 +144,7 @@ def path_moves(
         (clear, intervals is not None, lambda S: toward_centres(S, intervals, random_state)),
         (away, reads_map, lambda S: away_from_obstacles(S, problem, intervals, random_state)),
         (fit, problem is not None, lambda S: toward_smooth_curve(S, problem, random_state)),
+        (clip, problem is not None, lambda S: clipped_turns(S, problem, random_state)),
     )
     for share, usable, move in targeted:
         if share > 0.0 and usable:
@@ -186,6 +189,29 @@ def _free_point(iv: np.ndarray, random_state: np.random.Generator) -> float | No
         return None
     lo, hi = iv[random_state.integers(len(iv))]
     return random_state.uniform(lo, hi)
+
+
+def clipped_turns(X: np.ndarray, problem, random_state: np.random.Generator) -> np.ndarray:
+    """Each path (n, m) with its turns (the start heading's included) clipped to a random
+    share in [0.5, 1) of its sharpest, the headings summed back up from S (kept within
+    +-80 degrees) and the miss at T taken out linearly along ST, which shifts every heading
+    alike and so changes only the start turn.
+
+    A move for the smoothness objective that keeps the direction of every turn it clips:
+    an arc with a sharp kink comes out a flatter, even arc on the same side (on the maps it
+    is what reaches the smooth and safe paths of a route class). A path whose turns cancel
+    (a zigzag) may come out far from where it was, as the miss at T can be large."""
+    Y = _padded(X)
+    xs = np.concatenate([[0.0], np.asarray(problem.line_x, dtype=float), [problem.st_length]])
+    dx = np.diff(xs)
+    phi = np.arctan2(np.diff(Y, axis=1), dx)  # (n, m + 1) headings
+    theta = np.diff(np.concatenate([np.zeros((len(Y), 1)), phi], axis=1), axis=1)
+    cap = np.abs(theta).max(axis=1, keepdims=True) * random_state.uniform(0.5, 1.0, (len(Y), 1))
+    phi = np.cumsum(np.clip(theta, -cap, cap), axis=1)
+    phi = np.clip(phi, -1.4, 1.4)
+    y = np.concatenate([np.zeros((len(Y), 1)), np.cumsum(np.tan(phi) * dx, axis=1)], axis=1)
+    y -= y[:, -1:] * (xs / xs[-1])[None, :]
+    return y[:, 1:-1]
 
 
 def _sine_basis(x: np.ndarray, k: int) -> np.ndarray:
