@@ -44,7 +44,7 @@ from pymoo_hmobbpso.swarm.pathmoves import PathSampling  # noqa: E402
 EQ13 = dict(p_gauss=0.5, p_leader=0.0)
 #: HMOBBPSO2 before the route mechanisms and the leader rows: what the older rows start from
 PREV = dict(local_moves=0.2, smooth_moves=0.0, clear_moves=0.0, away_moves=0.0,
-            unblock_moves=0.0, fit_moves=0.0, class_moves=0.0,
+            unblock_moves=0.0, fit_moves=0.0, clip_moves=0.0, class_moves=0.0,
             sparse_moves=False, leader="uniform", **EQ13)
 PAPER = dict(PREV, archive_size=10, leader="crowding", mutation_rate=0.0, local_moves=0,
              repair="paper", sampling="random", init_samples=1.0)
@@ -53,7 +53,7 @@ ROUTE = dict(smooth_moves=0.2, clear_moves=0.2, local_moves=0.4, class_moves=0.3
 #: the leader rows' update: leader coordinates copied (0.3), Gaussian drawn less often
 LEAD = dict(p_leader=0.3, p_gauss=0.2)
 #: the smoothness move before the fitted-curve moves: easing the sharpest turn
-EASE = dict(smooth_moves=0.2, fit_moves=0.0)
+EASE = dict(smooth_moves=0.2, fit_moves=0.0, clip_moves=0.0)
 ROWS: dict[str, tuple[str, dict | None]] = {
     "paper": ("HMOBBPSO (paper, rand/1)", None),
     "norepair": ("HMOBBPSO, no DE repair", {"variant": None}),
@@ -129,8 +129,10 @@ ROWS: dict[str, tuple[str, dict | None]] = {
     "away": ("+ bottleneck segments moved away from their obstacles (0.2 of moves)",
              {**EASE, "unblock_moves": 0.0}),
     "unblock": ("+ colliding segments unblocked (0.9 of moves while infeasible)", dict(EASE)),
-    "hmobbpso2": ("moves toward a fitted smooth curve instead of easing the sharpest turn "
-                  "(= HMOBBPSO2)", {}),
+    "fit": ("moves toward a fitted smooth curve instead of easing the sharpest turn",
+            {"clip_moves": 0.0}),
+    "hmobbpso2": ("+ turns clipped to a share of the sharpest (0.2 of moves) (= HMOBBPSO2)",
+                  {}),
     # tried and dropped
     "awayonly": ("bottleneck moves instead of moves toward interval centres",
                  {**EASE, "clear_moves": 0.0, "unblock_moves": 0.0}),
@@ -139,11 +141,12 @@ ROWS: dict[str, tuple[str, dict | None]] = {
     "unblock10": ("colliding segments unblocked in every move while infeasible",
                   {**EASE, "unblock_moves": 1.0}),
     "fit2": ("+ moves toward a smooth curve fitted to the path (0.2 of moves)",
-             {"fit_moves": 0.2, "smooth_moves": 0.2}),
+             {"fit_moves": 0.2, "smooth_moves": 0.2, "clip_moves": 0.0}),
+    "clip3": ("turns clipped in 0.3 of moves", {"clip_moves": 0.3}),
 }
 DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep0", "paths",
                 "nrep", "smoothclear", "sc4", "sc4cls", "cand", "candlead", "crowd2",
-                "away", "unblock", "hmobbpso2")
+                "away", "unblock", "fit", "hmobbpso2")
 #: the design slaloms of the unblocking moves (benchmarks/mapgen.py, never held out)
 SLALOMS = ["slalom-101"] + [f"slalom-{s}" for s in range(104, 113)]
 #: the update's rows, from HMOBBPSO2 before issue 12 (maps and MW problems)

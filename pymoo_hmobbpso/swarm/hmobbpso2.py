@@ -256,7 +256,9 @@ class HMOBBPSO2(Algorithm):
 
     clip_moves
         Share of the path moves that clip the path's turns to a random share of its sharpest
-        and close it again at T (``pathmoves.clipped_turns``; default 0.2).
+        and close it again at T (``pathmoves.clipped_turns``; default 0.2), once a
+        collision-free path is known (a move for smoothness, which a colliding path's
+        search does not need).
 
     The shares of the targeted moves are drawn one after the other for each candidate, a
     later one replacing an earlier one (centres, bottleneck, fitted curve, clipped turns,
@@ -576,7 +578,8 @@ class HMOBBPSO2(Algorithm):
             rows = np.concatenate(shifted)
             L, _ = path_moves(np.vstack(sources), 0, self.xl, self.xu, rng, *extra,
                               origin=rows, unblock=self.unblock_moves if n_pb else 0.0,
-                              fit=self.fit_moves, clip=self.clip_moves)
+                              fit=self.fit_moves,
+                              clip=self.clip_moves if len(self._feasible) else 0.0)
             parts.append(L)
             who = np.full(len(rows), -1)
             if n_pb:  # moves of personal bests remember whose
