@@ -266,6 +266,41 @@ def test_planner_sampling_seeds_then_random_and_is_reproducible():
     np.testing.assert_array_equal(X0.get("X"), R.get("X"))
 
 
+def test_planner_sampling_adds_lattice_front_paths_after_the_shortest_and_safest():
+    from pymoo_hmobbpso.indicators import hv_ratio
+    from pymoo_hmobbpso.planners.front import _lattice_front
+
+    problem = PathPlanning(Scenario.builtin("paper-exp1"))
+    new = PlannerSampling().seeds(problem, 8)
+    old = PlannerSampling(front_resolution=0).seeds(problem, 8)
+    assert new.shape == old.shape == (8, problem.n_lines)
+    np.testing.assert_array_equal(new[:2], old[:2])  # shortest, safest
+    assert len(np.unique(new, axis=0)) == 8
+    cv, _ = problem.collisions_and_clearance(new)
+    assert np.all(cv == 0)
+    XL, _ = _lattice_front(problem, 60)
+    assert all(np.any(np.all(XL == x, axis=1)) for x in new[2:])  # points of that front
+    # spread over the trade-offs of all three objectives, not only length and clearance
+    R = problem.pareto_front()
+    F_new, F_old = (problem.evaluate(x, return_values_of=["F"]) for x in (new, old))
+    assert hv_ratio(F_new, R) > hv_ratio(F_old, R) + 0.02  # 0.964 against 0.922
+
+
+def test_greedy_hypervolume_picks_against_box_volumes():
+    from pymoo_hmobbpso.planners.sampling import _greedy_hv
+
+    rng = np.random.default_rng(3)
+    F = rng.random((25, 3))
+    N = (F - F.min(axis=0)) / np.ptp(F, axis=0)
+    vol = np.prod(1.1 - N, axis=1)
+    first, second = _greedy_hv(F, 2)
+    assert first == int(np.argmax(vol))
+    both = vol[first] + vol - np.prod(1.1 - np.maximum(N[first], N), axis=1)
+    both[first] = -1
+    assert second == int(np.argmax(both))
+    assert _greedy_hv(F, 0) == [] and len(_greedy_hv(F, 40)) == 25
+
+
 def test_planner_sampling_falls_back_to_random_without_a_path():
     problem = PathPlanning(walled(), n_lines=4)
     with pytest.warns(PlannerSeedingWarning):

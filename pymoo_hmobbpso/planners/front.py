@@ -532,6 +532,19 @@ def _banded_lattice(problem: PathModel, K: int, band: int) -> _Lattice:
     return _Lattice(problem, Y)
 
 
+def _lattice_front(problem: PathModel, K: int) -> tuple[np.ndarray, np.ndarray]:
+    """(X, F) of the three-objective front of the collision-free paths of a uniform lattice
+    of ``K`` points per line, unrefined: the first step of :func:`_compute`, and the
+    planners' seeds of every route class (``PlannerSampling``)."""
+    X = _lattice_candidates(problem, _Lattice.uniform(problem, K), OBJECTIVES)
+    if not len(X):
+        return X.reshape(0, problem.n_lines), np.zeros((0, 3))
+    F, ok = _evaluate(problem, X)
+    X, F = X[ok], F[ok]
+    keep = _non_dominated(F)
+    return X[keep], F[keep]
+
+
 def _refined(problem: PathModel, X: np.ndarray, F: np.ndarray,
              objectives: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
     """The lattice front and its refinements, every one verified (a superset of the result).

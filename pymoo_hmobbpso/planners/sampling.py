@@ -29,13 +29,17 @@ _SEED_CACHE: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
 class PlannerSampling(Sampling):
     """Initial population seeded with the exact planners' paths; the rest random.
 
-    The first rows are the shortest encoded path, the safest encoded path and trade-off
-    paths between them (the shortest grid path keeping each of a ladder of clearance
-    levels, see :func:`tradeoff_encoded_paths`); together ``n_seeds`` rows (a count, or a
-    fraction of the population when a float < 1). The remaining rows are uniform in the
-    bounds, drawn from the ``random_state`` pymoo passes, so a seeded run is reproducible.
-    Planner results are cached per (scenario, encoding, resolution). On a map where no
-    encoded path is collision-free every row is random (with a
+    The first rows are the shortest encoded path and the safest encoded path; then paths of
+    the three-objective front of a coarse lattice (``front_resolution`` points per line,
+    the exact front's first step, unrefined), picked one at a time for the largest gain in
+    hypervolume, so that they spread over its route classes and trade-offs; then, if slots
+    are left (or with ``front_resolution=0``, the former seeding), trade-off paths between
+    the shortest and the safest (the shortest grid path keeping each of a ladder of
+    clearance levels, see :func:`tradeoff_encoded_paths`). Together ``n_seeds`` rows (a
+    count, or a fraction of the population when a float < 1). The remaining rows are
+    uniform in the bounds, drawn from the ``random_state`` pymoo passes, so a seeded run is
+    reproducible. Planner results are cached per (scenario, encoding, resolutions). On a
+    map where no encoded path is collision-free every row is random (with a
     :class:`PlannerSeedingWarning`).
 
     Works with any pymoo algorithm that takes ``sampling=`` (e.g. ``NSGA2``) and with the
@@ -43,7 +47,7 @@ class PlannerSampling(Sampling):
     """
 
     def __init__(self, n_seeds: int | float = 0.2, resolution: int = DEFAULT_RESOLUTION,
-                 tradeoff_resolution: int = 120) -> None:
+                 tradeoff_resolution: int = 120, front_resolution: int = 60) -> None:
         super().__init__()
         if isinstance(n_seeds, bool) or not isinstance(n_seeds, (int, float, np.number)) \
                 or not np.isfinite(n_seeds) or n_seeds < 0 \
@@ -53,6 +57,8 @@ class PlannerSampling(Sampling):
         self.n_seeds = n_seeds
         self.resolution = _check_resolution(resolution)
         self.tradeoff_resolution = _check_resolution(tradeoff_resolution)
+        self.front_resolution = 0 if front_resolution == 0 else _check_resolution(
+            front_resolution)
 
     def _count(self, n_samples: int) -> int:
         if isinstance(self.n_seeds, (float, np.floating)):
@@ -60,31 +66,56 @@ class PlannerSampling(Sampling):
         return min(n_samples, int(self.n_seeds))
 
     def seeds(self, problem: PathModel, n: int) -> np.ndarray:
-        """Up to n planner rows: shortest, safest, then trade-off paths. Shape (<= n, m)."""
+        """Up to n planner rows: shortest, safest, then lattice-front and trade-off paths.
+        Shape (<= n, m)."""
         problem = _check_problem(problem)
         key = (repr(problem.scenario.to_dict()), problem.n_lines, problem.wall_clearance,
-               self.resolution, self.tradeoff_resolution, n)
+               self.resolution, self.tradeoff_resolution, self.front_resolution, n)
         if key not in _SEED_CACHE:
-            rows = [shortest_encoded_path(problem, self.resolution).x,
-                    safest_encoded_path(problem, self.tradeoff_resolution).x]
-            if n > 2:
-                rows += [p.x for p in tradeoff_encoded_paths(
-                    problem, n, resolution=self.tradeoff_resolution)]
-            X = np.unique(np.asarray(rows), axis=0)
-            # shortest and safest first, trade-offs by length
-            order = np.argsort(problem.length(X))
-            X = X[order]
-            first = [np.flatnonzero((X == r).all(axis=1))[0] for r in rows[:2]]
-            rest = [k for k in range(len(X)) if k not in first]
-            picked = list(dict.fromkeys(first))
-            rest = np.asarray(rest, dtype=np.int64)
-            if len(rest) > n - len(picked) > 0:  # spread the trade-offs evenly
-                rest = rest[np.round(np.linspace(0, len(rest) - 1, n - len(picked))).astype(int)]
-            X = X[picked + list(rest)][:n]
+            first = [shortest_encoded_path(problem, self.resolution).x,
+                     safest_encoded_path(problem, self.tradeoff_resolution).x]
+            front = self._front_rows(problem, first, n - 2) \
+                if self.front_resolution and n > 2 else []
+            X = self._with_tradeoffs(problem, first, n - len(front))
+            if front:  # after the shortest and the safest, before any trade-off
+                k = min(2, len(X))
+                X = np.vstack([X[:k], front, X[k:]])
+                _, idx = np.unique(X, axis=0, return_index=True)
+                X = X[np.sort(idx)][:n]
             if len(_SEED_CACHE) > 32:
                 _SEED_CACHE.clear()
             _SEED_CACHE[key] = X
         return _SEED_CACHE[key].copy()
+
+    def _with_tradeoffs(self, problem: PathModel, first: list, n: int) -> np.ndarray:
+        """The shortest and the safest path, then trade-off paths spread evenly by length:
+        up to n rows."""
+        rows = list(first)
+        if n > 2:
+            rows += [p.x for p in tradeoff_encoded_paths(
+                problem, n, resolution=self.tradeoff_resolution)]
+        X = np.unique(np.asarray(rows), axis=0)
+        # shortest and safest first, trade-offs by length
+        order = np.argsort(problem.length(X))
+        X = X[order]
+        head = [np.flatnonzero((X == r).all(axis=1))[0] for r in rows[:2]]
+        rest = [k for k in range(len(X)) if k not in head]
+        picked = list(dict.fromkeys(head))
+        rest = np.asarray(rest, dtype=np.int64)
+        if len(rest) > n - len(picked) > 0:  # spread the trade-offs evenly
+            rest = rest[np.round(np.linspace(0, len(rest) - 1, n - len(picked))).astype(int)]
+        return X[picked + list(rest)][:n]
+
+    def _front_rows(self, problem: PathModel, first: list, k: int) -> list:
+        """Up to k paths of the coarse lattice front, none equal to a row of ``first``,
+        picked greedily for the largest hypervolume gain (in the lattice front's own
+        normalisation, reference point 1.1)."""
+        from pymoo_hmobbpso.planners.front import _lattice_front
+
+        X, F = _lattice_front(problem, self.front_resolution)
+        new = ~np.any(np.all(X[:, None, :] == np.asarray(first)[None], axis=2), axis=1)
+        X, F = X[new], F[new]
+        return [X[i] for i in _greedy_hv(F, k)]
 
     def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
         k = self._count(n_samples)
@@ -97,6 +128,24 @@ class PlannerSampling(Sampling):
                               stacklevel=2)
         R = FloatRandomSampling()._do(problem, n_samples - len(S), random_state=random_state)
         return np.vstack([S, R])
+
+
+def _greedy_hv(F: np.ndarray, k: int) -> list[int]:
+    """Indices of up to k rows of F, each the one that adds most hypervolume to those
+    before it (objectives normalised by F's ideal and nadir; first index on ties)."""
+    import moocore
+
+    if len(F) == 0 or k <= 0:
+        return []
+    lo, hi = F.min(axis=0), F.max(axis=0)
+    N = (F - lo) / np.where(hi > lo, hi - lo, 1.0)
+    ref = np.full(F.shape[1], 1.1)
+    picked: list[int] = []
+    for _ in range(min(k, len(F))):
+        gain = [-1.0 if i in picked else moocore.hypervolume(N[picked + [i]], ref=ref)
+                for i in range(len(F))]
+        picked.append(int(np.argmax(gain)))
+    return picked
 
 
 def resolve_sampling(value: object = None) -> Sampling:
