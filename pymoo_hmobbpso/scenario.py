@@ -216,6 +216,8 @@ class Scenario:
 
         if isinstance(obstacles, (str, bytes, Polygon)) or not isinstance(obstacles, Iterable):
             raise ScenarioError("obstacles must be a list of polygons (lists of (x, y) vertices)")
+        obstacles = list(obstacles)
+        check_obstacle_count(len(obstacles), "Scenario")  # as for a file: before any check
         shells, holes = [], []
         for k, o in enumerate(obstacles):
             shell, hs = _split_obstacle(o, f"obstacle {k}")

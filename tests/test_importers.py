@@ -466,6 +466,27 @@ def test_wkt_z_and_m_are_dropped_as_geojson_z(wkt):
     assert sc.to_dict()["obstacles"] == flat.to_dict()["obstacles"] == geo.to_dict()["obstacles"]
 
 
+@pytest.mark.parametrize("wkt, what", [
+    ("POLYGON Z ((40 40 1, 60 40 NaN, 60 60 2, 40 40 1))", "z"),
+    ("POLYGON M ((40 40 1, 60 40 1, 60 60 inf, 40 40 1))", "m"),
+])
+def test_wkt_z_and_m_must_be_numbers_as_in_geojson(wkt, what):
+    with pytest.raises(ScenarioError, match=rf"a vertex has a non-finite {what} value"):
+        Scenario.from_wkt(wkt, start=(10, 10), target=(90, 90), bounds=(0, 0, 100, 100))
+    with pytest.raises(ScenarioError, match=r"finite numbers"):  # GeoJSON's rule
+        Scenario.from_geojson({"type": "Polygon", "coordinates": [
+            [[40, 40, 1], [60, 40, float("nan")], [60, 60, 2], [40, 40, 1]]]},
+            start=(10, 10), target=(90, 90), bounds=(0, 0, 100, 100))
+
+
+def test_the_obstacle_limit_holds_for_scenarios_built_in_python_too():
+    tri = [(1, 1), (2, 1), (1, 2)]
+    with pytest.raises(ScenarioError, match=r"Scenario: 50,001 obstacles, over the limit"):
+        Scenario((5, 5), (9, 9), (tri for _ in range(50_001)), bounds=(0, 0, 10, 10))
+    assert Scenario((5, 5), (9, 9), (tri for _ in range(2)), bounds=(0, 0, 10, 10)) \
+        .n_obstacles == 2  # a generator is read once
+
+
 # ---------------------------------------------------------------------- command line
 def test_import_show_and_run_on_a_grid(tmp_path, capsys):
     px = np.full((40, 60), 254)

@@ -304,6 +304,12 @@ def scenario_args_from_wkt(text_or_path: str | Path, start: Sequence[float],
     if g is None or g.is_empty:
         raise ScenarioError(f"{src}: the WKT holds no geometry")
     check_obstacle_count(_wkt_count(g), src)
+    for what, has, kw in (("z", shapely.has_z, "include_z"),
+                          ("m", getattr(shapely, "has_m", None), "include_m")):
+        if has is not None and has(g) and not np.all(  # dropped, but as GeoJSON: finite
+                np.isfinite(shapely.get_coordinates(g, **{kw: True})[:, 2])):
+            raise ScenarioError(f"{src}: a vertex has a non-finite {what} value (NaN or inf); "
+                                f"{what} is dropped, but must be a number, as in GeoJSON")
     polys = _wkt_obstacles(shapely.force_2d(g), src)  # z and m dropped, as from GeoJSON
     for k, poly in enumerate(polys):
         if not np.all(np.isfinite(shapely.get_coordinates(poly))):
