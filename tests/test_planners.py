@@ -279,11 +279,16 @@ def test_planner_sampling_adds_lattice_front_paths_after_the_shortest_and_safest
     cv, _ = problem.collisions_and_clearance(new)
     assert np.all(cv == 0)
     XL, _ = _lattice_front(problem, 60)
-    assert all(np.any(np.all(XL == x, axis=1)) for x in new[2:])  # points of that front
+    on = [bool(np.any(np.all(XL == x, axis=1))) for x in new[2:]]
+    assert on == [True] * 5 + [False]  # 3/4 of the 6 slots, then the ladder's
+    np.testing.assert_array_equal(new[-1], PlannerSampling(front_resolution=0).seeds(
+        problem, 3)[-1])  # the ladder's first trade-off after the shortest and safest
     # spread over the trade-offs of all three objectives, not only length and clearance
     R = problem.pareto_front()
     F_new, F_old = (problem.evaluate(x, return_values_of=["F"]) for x in (new, old))
-    assert hv_ratio(F_new, R) > hv_ratio(F_old, R) + 0.02  # 0.964 against 0.922
+    assert hv_ratio(F_new, R) > hv_ratio(F_old, R) + 0.02
+    with pytest.raises(ValueError, match="front_share"):
+        PlannerSampling(front_share=1.5)
 
 
 def test_greedy_hypervolume_picks_against_box_volumes():

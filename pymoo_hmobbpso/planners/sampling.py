@@ -29,13 +29,15 @@ _SEED_CACHE: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
 class PlannerSampling(Sampling):
     """Initial population seeded with the exact planners' paths; the rest random.
 
-    The first rows are the shortest encoded path and the safest encoded path; then paths of
-    the three-objective front of a coarse lattice (``front_resolution`` points per line,
-    the exact front's first step, unrefined), picked one at a time for the largest gain in
-    hypervolume, so that they spread over its route classes and trade-offs; then, if slots
-    are left (or with ``front_resolution=0``, the former seeding), trade-off paths between
-    the shortest and the safest (the shortest grid path keeping each of a ladder of
-    clearance levels, see :func:`tradeoff_encoded_paths`). Together ``n_seeds`` rows (a
+    The first rows are the shortest encoded path and the safest encoded path; then, in
+    ``front_share`` of the slots left, paths of the three-objective front of a coarse
+    lattice (``front_resolution`` points per line, the exact front's first step,
+    unrefined), picked one at a time for the largest gain in hypervolume, so that they
+    spread over its route classes and trade-offs; in the rest (all of them with
+    ``front_resolution=0``, the former seeding), trade-off paths between the shortest and
+    the safest (the shortest grid path keeping each of a ladder of clearance levels, see
+    :func:`tradeoff_encoded_paths`), which cover the fine length-clearance trade-offs of
+    the shortest route that the hypervolume picks pass over. Together ``n_seeds`` rows (a
     count, or a fraction of the population when a float < 1). The remaining rows are
     uniform in the bounds, drawn from the ``random_state`` pymoo passes, so a seeded run is
     reproducible. Planner results are cached per (scenario, encoding, resolutions). On a
@@ -47,7 +49,8 @@ class PlannerSampling(Sampling):
     """
 
     def __init__(self, n_seeds: int | float = 0.2, resolution: int = DEFAULT_RESOLUTION,
-                 tradeoff_resolution: int = 120, front_resolution: int = 60) -> None:
+                 tradeoff_resolution: int = 120, front_resolution: int = 60,
+                 front_share: float = 0.75) -> None:
         super().__init__()
         if isinstance(n_seeds, bool) or not isinstance(n_seeds, (int, float, np.number)) \
                 or not np.isfinite(n_seeds) or n_seeds < 0 \
@@ -59,6 +62,10 @@ class PlannerSampling(Sampling):
         self.tradeoff_resolution = _check_resolution(tradeoff_resolution)
         self.front_resolution = 0 if front_resolution == 0 else _check_resolution(
             front_resolution)
+        if isinstance(front_share, bool) or not isinstance(front_share, (int, float)) \
+                or not 0.0 <= front_share <= 1.0:
+            raise HMOBBPSOError(f"front_share must be a share in [0, 1], got {front_share!r}")
+        self.front_share = float(front_share)
 
     def _count(self, n_samples: int) -> int:
         if isinstance(self.n_seeds, (float, np.floating)):
@@ -74,8 +81,8 @@ class PlannerSampling(Sampling):
         if key not in _SEED_CACHE:
             first = [shortest_encoded_path(problem, self.resolution).x,
                      safest_encoded_path(problem, self.tradeoff_resolution).x]
-            front = self._front_rows(problem, first, n - 2) \
-                if self.front_resolution and n > 2 else []
+            k = int(np.ceil(self.front_share * (n - 2))) if n > 2 else 0
+            front = self._front_rows(problem, first, k) if self.front_resolution and k else []
             X = self._with_tradeoffs(problem, first, n - len(front))
             if front:  # after the shortest and the safest, before any trade-off
                 k = min(2, len(X))
