@@ -202,10 +202,10 @@ def clipped_turns(X: np.ndarray, problem, random_state: np.random.Generator) -> 
     is what reaches the smooth and safe paths of a route class). A path whose turns cancel
     (a zigzag) may come out far from where it was, as the miss at T can be large."""
     Y = _padded(X)
-    xs = np.concatenate([[0.0], np.asarray(problem.line_x, dtype=float), [problem.st_length]])
+    xs = problem.all_x  # S, the lines, T along ST
     dx = np.diff(xs)
     phi = np.arctan2(np.diff(Y, axis=1), dx)  # (n, m + 1) headings
-    theta = np.diff(np.concatenate([np.zeros((len(Y), 1)), phi], axis=1), axis=1)
+    theta = np.diff(phi, axis=1, prepend=0.0)  # the turns, the start's against ST first
     cap = np.abs(theta).max(axis=1, keepdims=True) * random_state.uniform(0.5, 1.0, (len(Y), 1))
     phi = np.cumsum(np.clip(theta, -cap, cap), axis=1)
     phi = np.clip(phi, -1.4, 1.4)
