@@ -289,6 +289,9 @@ def test_planner_sampling_adds_lattice_front_paths_after_the_shortest_and_safest
     assert hv_ratio(F_new, R) > hv_ratio(F_old, R) + 0.02
     with pytest.raises(ValueError, match="front_share"):
         PlannerSampling(front_share=1.5)
+    # the share is part of the cache key: all six slots from the lattice front
+    only = PlannerSampling(front_share=1.0).seeds(problem, 8)
+    assert all(np.any(np.all(XL == x, axis=1)) for x in only[2:])
 
 
 def test_greedy_hypervolume_picks_against_box_volumes():

@@ -77,16 +77,18 @@ class PlannerSampling(Sampling):
         Shape (<= n, m)."""
         problem = _check_problem(problem)
         key = (repr(problem.scenario.to_dict()), problem.n_lines, problem.wall_clearance,
-               self.resolution, self.tradeoff_resolution, self.front_resolution, n)
+               self.resolution, self.tradeoff_resolution, self.front_resolution,
+               self.front_share, n)
         if key not in _SEED_CACHE:
             first = [shortest_encoded_path(problem, self.resolution).x,
                      safest_encoded_path(problem, self.tradeoff_resolution).x]
-            k = int(np.ceil(self.front_share * (n - 2))) if n > 2 else 0
-            front = self._front_rows(problem, first, k) if self.front_resolution and k else []
+            n_front = int(np.ceil(self.front_share * (n - 2))) if n > 2 else 0
+            front = self._front_rows(problem, first, n_front) \
+                if self.front_resolution and n_front else []
             X = self._with_tradeoffs(problem, first, n - len(front))
             if front:  # after the shortest and the safest, before any trade-off
-                k = min(2, len(X))
-                X = np.vstack([X[:k], front, X[k:]])
+                head = min(2, len(X))
+                X = np.vstack([X[:head], front, X[head:]])
                 _, idx = np.unique(X, axis=0, return_index=True)
                 X = X[np.sort(idx)][:n]
             if len(_SEED_CACHE) > 32:
