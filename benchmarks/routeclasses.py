@@ -3,8 +3,10 @@
 A route class is the free interval of each line a path crosses
 (:func:`pymoo_hmobbpso.swarm.pathclasses.classes_of`). For the map's exact front
 (``PathPlanning.pareto_set``) it prints each class's share of the points, the HV ratio of
-that class alone and its length range; then, per seed, a run's HV ratio and how many of its
-final paths are in each of the reference's classes (and how many in none of them).
+that class alone and its length range; then, per seed, a run's HV ratio, how many of its
+final paths are in each of the reference's classes (and how many in none of them), and the
+HV ratio of the run's paths of each of the three largest classes alone: next to the
+class's own, how far the run got inside a route it found.
 
     python benchmarks/routeclasses.py cluttered --seeds 3
     python benchmarks/routeclasses.py cluttered --seeds 3 --kwargs '{"class_moves": 0.3}'
@@ -57,6 +59,12 @@ def main():
         other = sum(got.values()) - sum(shares)
         print(f"seed {seed}: HV ratio {ref.hv_ratio(res.F):.3f}; paths per reference class "
               f"{shares}, in no reference class {other}")
+        run_keys = [tuple(int(v) for v in k) for k in classes_of(res.X, iv)]
+        alone = []
+        for k, _ in count.most_common(3):
+            mask = np.array([x == k for x in run_keys], dtype=bool)
+            alone.append(f"{ref.hv_ratio(res.F[mask]):.3f}")
+        print(f"  HV ratio of its paths of the 3 largest classes alone: {', '.join(alone)}")
 
 
 if __name__ == "__main__":
