@@ -85,14 +85,86 @@ def test_16_bit_and_float_images_use_their_whole_range(tmp_path):
     assert g.occupied[0].tolist() == [False, False, False, True]
 
 
+def _tiff(path, samples, bits, sample_format=1, photometric=1):
+    """A one-row grayscale TIFF with the given tags (Pillow writes only some of these)."""
+    import struct
+
+    samples = np.asarray(samples)
+    if bits == 12:  # packed, most significant bits first
+        data = int("".join(f"{int(v):012b}" for v in samples), 2).to_bytes(
+            (12 * len(samples) + 7) // 8, "big")
+    else:
+        code = {1: "u", 2: "i"}[sample_format]
+        data = samples.astype(f"<{code}{bits // 8}").tobytes()
+    tags = sorted([(256, 3, len(samples)), (257, 3, 1), (258, 3, bits), (259, 3, 1),
+                   (262, 3, photometric), (273, 4, 0), (277, 3, 1), (278, 3, 1),
+                   (279, 4, len(data)), (339, 3, sample_format)])
+    start = 8 + 2 + 12 * len(tags) + 4
+    ifd = b"".join(struct.pack("<HHIHH", t, 3, 1, v, 0) if typ == 3 else
+                   struct.pack("<HHII", t, 4, 1, start if t == 273 else v)
+                   for t, typ, v in tags)
+    path.write_bytes(b"II*\x00" + struct.pack("<IH", 8, len(tags)) + ifd + b"\0" * 4 + data)
+    return path
+
+
+def _fits(path, samples):
+    """A one-row 32-bit integer FITS image."""
+    cards = ["SIMPLE  =                    T", "BITPIX  =                   32",
+             "NAXIS   =                    2", f"NAXIS1  = {len(samples):>20}",
+             "NAXIS2  =                    1", "END"]
+    head = "".join(c.ljust(80) for c in cards).ljust(2880).encode()
+    path.write_bytes(head + np.asarray(samples, dtype=">i4").tobytes().ljust(2880, b"\0"))
+    return path
+
+
+def test_wide_integer_images_are_scaled_by_their_own_depth(tmp_path):
+    # each image: black, nearly black, mid grey, white at its depth (occ 1, ~1, 0.5, 0);
+    # a 32-bit image was scaled by 65535 (refused, or its top bit read as a sign), a 12-bit
+    # or signed 16-bit image read at half scale or less, a WhiteIsZero image inverted
+    images = {
+        "int32": tmp_path / "i32.tif",  # Pillow writes mode I as signed 32-bit
+        "uint32": _tiff(tmp_path / "u32.tif", [0, 70_000, 2**31, 2**32 - 1], 32),
+        "int16": _tiff(tmp_path / "s16.tif", [0, 254, 16384, 32767], 16, sample_format=2),
+        "uint12": _tiff(tmp_path / "u12.tif", [0, 254, 2048, 4095], 12),
+        "white is zero": _tiff(tmp_path / "w16.tif", [65535, 65281, 32768, 0], 16,
+                               photometric=0),
+        "pgm 1023": tmp_path / "p1023.pgm", "plain pgm 4095": tmp_path / "p4095.pgm",
+        "pgm 100": tmp_path / "p100.pgm",
+    }
+    Image.fromarray(np.array([[0, 70_000, 2**30, 2**31 - 1]], dtype=np.int32)).save(
+        images["int32"])
+    # Pillow scales a PGM's samples from its maxval to the full 8 or 16 bits
+    images["pgm 1023"].write_bytes(b"P5 4 1 1023\n" + np.array([0, 1, 512, 1023], ">u2").tobytes())
+    images["plain pgm 4095"].write_bytes(b"P2 4 1 4095\n0 16 2048 4095\n")
+    images["pgm 100"].write_bytes(b"P5 4 1 100\n" + bytes([0, 1, 50, 100]))
+    for what, path in images.items():
+        g, _ = read_occupancy_grid(path)
+        assert g.occupied[0].tolist() == [True, True, False, False], what
+        assert g.unknown[0].tolist() == [False, False, True, False], what
+    g, _ = read_occupancy_grid(images["uint32"], negate=1)
+    assert g.occupied[0].tolist() == [False, False, False, True]
+
+
+def test_wide_images_of_unknown_depth_or_out_of_range_are_refused(tmp_path):
+    with pytest.raises(ScenarioError, match=r"f.fits: a 32-bit integer FITS image .*not "
+                                            r"supported: its white level is unknown"):
+        read_occupancy_grid(_fits(tmp_path / "f.fits", [0, 100]))  # was read as 16-bit
+    with pytest.raises(ScenarioError, match=r"s16.tif: a 16-bit signed integer image has "
+                                            r"pixel values from -1 to 5; .* \[0, 32767\]"):
+        read_occupancy_grid(_tiff(tmp_path / "s16.tif", [-1, 5], 16, sample_format=2))
+    with pytest.raises(ScenarioError, match=r"s8.tif: an 8-bit signed integer image has "
+                                            r"pixel values from -1 to 0; .* \[0, 127\]"):
+        read_occupancy_grid(_tiff(tmp_path / "s8.tif", [-1, 0], 8, sample_format=2))
+
+
 @pytest.mark.parametrize("pixels, message", [
     (np.array([[0.0, 1.0, 2.0]], dtype=np.float32),
      r"f.tif: a floating-point image has pixel values from 0 to 2; they must lie in \[0, 1\]"),
     (np.array([[0.0, np.nan, 1.0]], dtype=np.float32), r"f.tif: .* non-finite pixel value"),
     (np.array([[0.0, 254.0]], dtype=np.float32), r"from 0 to 254; .* \[0, 1\]"),
-    (np.array([[0, 70_000]], dtype=np.int32),  # read as white, 70,000 > 65535
-     r"f.tif: an integer image has pixel values from 0 to 70000; .* \[0, 65535\]"),
-    (np.array([[-1, 100]], dtype=np.int32), r"from -1 to 100; .* \[0, 65535\]"),
+    (np.array([[-1, 100]], dtype=np.int32),
+     r"f.tif: a 32-bit signed integer image has pixel values from -1 to 100; .* "
+     r"\[0, 2147483647\] \(0 black, 2147483647 white\)"),
 ])
 def test_images_outside_their_range_are_refused(tmp_path, pixels, message):
     f = tmp_path / "f.tif"

@@ -212,14 +212,75 @@ def _number(value: Any, what: str, source: str, low: float = -COORD_LIMIT,
     return x
 
 
+#: TIFF tags that say how a sample is stored and which end of it is black.
+_TIFF_BITS, _TIFF_FORMAT, _TIFF_PHOTOMETRIC = 258, 339, 262
+
+
+def _tiff_tag(img: Any, tag: int, default: int) -> int:
+    """A TIFF tag's first value (Pillow gives per-sample tags as tuples)."""
+    value = img.tag_v2.get(tag, default)
+    return int(value[0] if isinstance(value, tuple) and value else value)
+
+
+def _a(bits: int) -> str:
+    """The article of "<bits>-bit" ("an 8-bit", "an 11-bit", "a 16-bit")."""
+    return "an" if bits in (8, 11, 18) else "a"
+
+
+def _g(x: float) -> str:
+    """A pixel value for a message: integers in full (2147483647, not 2.14748e+09)."""
+    return f"{x:.0f}" if float(x).is_integer() and abs(x) < 2**53 else f"{x:g}"
+
+
+def _wide_samples(img: Any, path: Path) -> tuple[np.ndarray, float, str, bool]:
+    """(values, white level, what the image is, whether 0 is white) of a one-channel image
+    whose samples are wider than 8 bits, or signed: the white level the file itself
+    declares, so that no value is read at another depth's scale.
+
+    - float (``F``): 1.0;
+    - TIFF: from its BitsPerSample and SampleFormat tags, ``2**bits - 1`` unsigned and
+      ``2**(bits-1) - 1`` signed (a 32-bit unsigned TIFF comes out of Pillow as int32, its
+      bits are read back as uint32; a 12-bit TIFF stays 0..4095); its PhotometricInterpretation
+      0 (WhiteIsZero) makes 0 white, which Pillow leaves as it is above 8 bits;
+    - PNG and PGM: 65535 (a PNG's only depth above 8; Pillow scales a PGM's samples from its
+      maxval to 0..65535, ``pillow>=9.1``), and any other format's 16-bit mode;
+    - any other 32-bit integer image (FITS, IM, McIdas): its white level is unknown, a
+      ScenarioError.
+    """
+    mode, fmt = img.mode, img.format
+    if fmt == "TIFF":
+        bits = _tiff_tag(img, _TIFF_BITS, 1)
+        signed = _tiff_tag(img, _TIFF_FORMAT, 1) == 2
+        white_is_zero = _tiff_tag(img, _TIFF_PHOTOMETRIC, 1) == 0  # only when the tag says so
+    else:
+        bits, signed, white_is_zero = (32 if mode in ("I", "F") else 16), False, False
+    if mode == "F":
+        return np.asarray(img, dtype=float), 1.0, "a floating-point image", white_is_zero
+    raw = np.asarray(img)
+    if fmt == "TIFF" and signed and 2 <= bits <= 32:
+        values = raw.view(np.int8) if raw.dtype == np.uint8 else raw  # Pillow: raw bytes
+        return (values.astype(float), float(2 ** (bits - 1) - 1),
+                f"{_a(bits)} {bits}-bit signed integer image", white_is_zero)
+    if fmt == "TIFF" and 1 <= bits <= 32:
+        values = raw.view(np.uint32) if bits == 32 and raw.dtype == np.int32 else raw
+        kind = "a 16-bit image" if bits == 16 else f"{_a(bits)} {bits}-bit integer image"
+        return values.astype(float), float(2**bits - 1), kind, white_is_zero
+    if mode.startswith("I;16") or (mode == "I" and fmt in ("PNG", "PPM")):
+        return raw.astype(float), 65535.0, "a 16-bit image", False
+    raise ScenarioError(f"{path}: {_a(bits)} {bits}-bit integer {fmt} image (Pillow mode "
+                        f"{mode}) is not supported: its white level is unknown; save the map "
+                        f"as an 8-bit or 16-bit grayscale PNG or PGM")
+
+
 def _read_image(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     """(luminance 0..255, alpha 0..255 or None) of an image file: uint8 for 8-bit images
-    (an eighth of the memory of floats), float for 16-bit and float images.
+    (an eighth of the memory of floats), float for wider, signed and float images.
 
-    A 16-bit (or wider integer) image holds 0 (black) .. 65535 (white), scaled by 255/65535
-    whatever its largest value (Pillow opens a 16-bit PGM of any maxval at that scale); a
-    float image holds 0 (black) .. 1 (white). Values outside that range, or NaN/inf, are a
-    ScenarioError naming the file: map_server's rule would read them as all black or white.
+    A wider integer image holds 0 (black) .. its white level (:func:`_wide_samples`: 65535
+    for a 16-bit PNG or PGM of any maxval, ``2**bits - 1`` for a TIFF) and is scaled by
+    255 over that level; a float image holds 0 (black) .. 1 (white). Values outside that
+    range, or NaN/inf, are a ScenarioError naming the file: map_server's rule would read
+    them as all black or white.
     """
     from PIL import Image, UnidentifiedImageError
 
@@ -244,22 +305,21 @@ def _read_image(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     if w == 0 or h == 0:
         raise ScenarioError(f"{path}: the image is empty")
     mode = img.mode
-    if mode in ("I", "F") or mode.startswith("I;16"):
-        arr = np.asarray(img, dtype=float)
-        if mode == "F":
-            top, kind = 1.0, "a floating-point image"
-            if not np.isfinite(arr).all():
-                raise ScenarioError(f"{path}: {kind} has a non-finite pixel value (NaN or "
-                                    f"inf); its values must lie in [0, 1] (0 black, 1 white)")
-        else:
-            top, kind = 65535.0, ("a 16-bit image" if mode.startswith("I;16")
-                                  else "an integer image")
+    signed_bytes = mode == "L" and img.format == "TIFF" and _tiff_tag(img, _TIFF_FORMAT, 1) == 2
+    if mode in ("I", "F") or mode.startswith("I;16") or signed_bytes:
+        arr, top, kind, white_is_zero = _wide_samples(img, path)
+        if mode == "F" and not np.isfinite(arr).all():
+            raise ScenarioError(f"{path}: {kind} has a non-finite pixel value (NaN or "
+                                f"inf); its values must lie in [0, 1] (0 black, 1 white)")
         lo, hi = float(arr.min()), float(arr.max())
+        black, white = (top, 0.0) if white_is_zero else (0.0, top)
         if lo < 0.0 or hi > top:
             raise ScenarioError(
-                f"{path}: {kind} has pixel values from {lo:g} to {hi:g}; they must lie in "
-                f"[0, {top:g}] (0 black, {top:g} white): rescale the image or save it as an "
-                f"8-bit grayscale image")
+                f"{path}: {kind} has pixel values from {_g(lo)} to {_g(hi)}; they must lie "
+                f"in [0, {_g(top)}] ({_g(black)} black, {_g(white)} white): rescale the image "
+                f"or save it as an 8-bit grayscale image")
+        if white_is_zero:
+            arr = top - arr
         return arr * (255.0 / top), None
     if mode == "1":
         return np.asarray(img.convert("L"), dtype=np.uint8), None
