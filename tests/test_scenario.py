@@ -325,6 +325,55 @@ def test_large_polygons_load_quickly_in_linear_memory():
     assert time.perf_counter() - t < 30  # generous: minutes before (a 74.5 GiB array)
 
 
+def _star(n, r0=10.0, r1=5.0):
+    """A star of n vertices at alternating radii: GEOS's simplicity check of it grows with
+    n² (100,000 vertices: 10-20 s)."""
+    a = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    r = np.where(np.arange(n) % 2 == 0, r0, r1)
+    return np.c_[50 + r * np.cos(a), 50 + r * np.sin(a)]
+
+
+def test_edge_pairs_counts_edges_whose_boxes_meet():
+    from pymoo_hmobbpso.importers._common import edge_pairs
+
+    square = np.array(SQUARE, float)
+    assert edge_pairs([square]) == 4  # each edge meets its two neighbours
+    assert edge_pairs([square, (square - 50) * 0.2 + 50]) == 8  # a hole apart from the shell
+    full = edge_pairs([_star(1000)])
+    assert 40_000 < full < 50_000  # about n² / 22 (45,628 here)
+    assert 100 < edge_pairs([_star(1000)], limit=100) < full  # stops once past the limit
+    a = np.linspace(0, 2 * np.pi, 3000, endpoint=False)
+    assert edge_pairs([np.c_[np.cos(a), np.sin(a)]]) < 3 * 3000
+
+
+def test_an_obstacle_too_intricate_to_check_is_refused_before_geos_sees_it(tmp_path,
+                                                                             monkeypatch):
+    from pymoo_hmobbpso import scenario as mod
+    from pymoo_hmobbpso.importers import _common
+
+    monkeypatch.setattr(_common, "MAX_EDGE_PAIRS", 20_000)  # a star of 1,000 has 45,628
+
+    def geos(*args, **kwargs):
+        raise AssertionError("an obstacle over the limit reached GEOS")
+
+    with monkeypatch.context() as m:
+        m.setattr(mod, "LinearRing", geos)
+        m.setattr(mod, "_polygon", geos)  # where every obstacle goes to GEOS
+        with pytest.raises(ScenarioError, match=r"^obstacle 1 is too intricate to check: more "
+                           r"than 20,000 pairs of its 1,000 edges have overlapping bounding "
+                           r"boxes, over the limit of 20,000 \(MAX_EDGE_PAIRS"):
+            make(obstacles=[SQUARE, _star(1000)])
+    p = tmp_path / "star.json"
+    p.write_text(json.dumps({"start": [1, 1], "target": [99, 99],
+                             "obstacles": [{"vertices": SQUARE, "holes": [_star(1000, 1, 0.5)
+                                                                           .tolist()]}]}))
+    with pytest.raises(ScenarioError, match=r"star.json: obstacle 0 is too intricate"):
+        Scenario.from_file(p)  # the holes count with the outer ring
+    # a limit on the pairs, not on the vertices: 3,000 vertices of a circle have 6,000
+    a = np.linspace(0, 2 * np.pi, 3000, endpoint=False)
+    assert make(obstacles=[np.c_[50 + 5 * np.cos(a), 50 + 5 * np.sin(a)]]).n_obstacles == 1
+
+
 _number = st.one_of(st.integers(-10**400, 10**400), st.floats(allow_nan=True, allow_infinity=True),
                     st.just(1e308), st.booleans(), st.none(), st.text(max_size=3))
 _json = st.recursive(st.one_of(_number, st.text(max_size=5)),

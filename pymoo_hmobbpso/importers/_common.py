@@ -10,10 +10,14 @@ import stat
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+import shapely
+
 from pymoo_hmobbpso.errors import ScenarioError
 
-__all__ = ["COORD_LIMIT", "MIN_EXTENT", "MAX_FILE_BYTES", "MAX_OBSTACLES", "finite_number",
-           "check_obstacle_count", "read_bytes", "read_text", "parse_json", "read_json"]
+__all__ = ["COORD_LIMIT", "MIN_EXTENT", "MAX_FILE_BYTES", "MAX_OBSTACLES", "MAX_EDGE_PAIRS",
+           "finite_number", "check_obstacle_count", "edge_pairs", "check_edge_pairs",
+           "read_bytes", "read_text", "parse_json", "read_json"]
 
 #: Largest coordinate magnitude accepted (bounds, start, target, vertices, radius).
 COORD_LIMIT = 1e9
@@ -26,6 +30,15 @@ MAX_FILE_BYTES = 64 * 2**20
 #: 4 s, while the 1.6 million that fit in MAX_FILE_BYTES took over 10 minutes. The same
 #: number as the grid reader's MAX_GRID_BOXES.
 MAX_OBSTACLES = 50_000
+#: Most pairs of one obstacle's edges (outer ring and holes together) whose bounding boxes
+#: meet. GEOS's self-intersection check examines every such pair, and GEOS has no faster one
+#: (``is_valid`` is no quicker than ``is_simple``): an ordinary outline, or a grid map's, has
+#: 1 to 3 per edge (a 100,000-vertex ring checks in 0.01 s), a star of alternating radii about
+#: n²/22 (30,000 spikes: 4e7 pairs, 1 s; 100,000: 4.6e8 pairs, 10-20 s). Counting them up to
+#: the limit, and checking an obstacle just below it, take about a second each; an obstacle
+#: of at most 6,325 edges cannot reach it and is not counted. It is not a limit on vertices:
+#: a grid map within MAX_GRID_BOXES makes single rings of 50,000 vertices and more.
+MAX_EDGE_PAIRS = 20_000_000
 
 
 def finite_number(v: Any) -> bool:
@@ -46,6 +59,42 @@ def check_obstacle_count(count: int, source: str) -> None:
         raise ScenarioError(
             f"{source}: {count:,} obstacles, over the limit of {MAX_OBSTACLES:,}; merge or "
             f"simplify them, or crop the map, first")
+
+
+def edge_pairs(rings: list[np.ndarray], limit: int = MAX_EDGE_PAIRS) -> int:
+    """Pairs of edges of ``rings`` (each an (n, 2) array of vertices, closed implicitly)
+    whose bounding boxes meet: exact up to ``limit``, and a number above it as soon as the
+    count passes it. Each step holds a few million pairs at most, whatever the geometry."""
+    starts = np.concatenate([np.asarray(r, dtype=float) for r in rings])
+    ends = np.concatenate([np.roll(np.asarray(r, dtype=float), -1, axis=0) for r in rings])
+    lo, hi = np.minimum(starts, ends), np.maximum(starts, ends)
+    boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+    tree = shapely.STRtree(boxes)
+    n, done, ordered, chunk = len(boxes), 0, 0, 256
+    while done < n:
+        step = min(chunk, n - done)
+        hits = tree.query(boxes[done:done + step]).shape[1]  # (i, j), (j, i) and (i, i)
+        done, ordered = done + step, ordered + hits
+        if (ordered - done) // 2 > limit:  # a pair is counted at most twice
+            return (ordered - done) // 2
+        chunk = int(min(4096, max(1, step * 2**21 // max(hits, 1))))
+    return (ordered - n) // 2
+
+
+def check_edge_pairs(rings: list[np.ndarray], what: str) -> None:
+    """A ScenarioError naming ``what`` when the obstacle made of ``rings`` has more than
+    :data:`MAX_EDGE_PAIRS` pairs of edges whose bounding boxes meet, raised before GEOS sees
+    it (its self-intersection check would take seconds to minutes). Nothing is counted when
+    the edges are too few to reach the limit (6,325 or fewer)."""
+    n = sum(len(r) for r in rings)
+    if n * (n - 1) // 2 <= MAX_EDGE_PAIRS or edge_pairs(rings, MAX_EDGE_PAIRS) <= MAX_EDGE_PAIRS:
+        return
+    raise ScenarioError(
+        f"{what} is too intricate to check: more than {MAX_EDGE_PAIRS:,} pairs of its {n:,} "
+        f"edges have overlapping bounding boxes, over the limit of {MAX_EDGE_PAIRS:,} "
+        f"(MAX_EDGE_PAIRS; an ordinary outline has 1 to 3 per edge), and the check for "
+        f"self-intersections examines every such pair; simplify it or split it into smaller "
+        f"obstacles first")
 
 
 # ---------------------------------------------------------------------- reading files
