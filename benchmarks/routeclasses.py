@@ -54,12 +54,12 @@ def main():
             warnings.simplefilter("ignore")
             res = minimize(problem, HMOBBPSO2(**json.loads(args.kwargs)),
                            ("n_eval", args.n_eval), seed=seed)
-        got = Counter(tuple(int(v) for v in k) for k in classes_of(res.X, iv))
+        run_keys = [tuple(int(v) for v in k) for k in classes_of(res.X, iv)]
+        got = Counter(run_keys)
         shares = [got.get(k, 0) for k, _ in count.most_common()]
         other = sum(got.values()) - sum(shares)
         print(f"seed {seed}: HV ratio {ref.hv_ratio(res.F):.3f}; paths per reference class "
               f"{shares}, in no reference class {other}")
-        run_keys = [tuple(int(v) for v in k) for k in classes_of(res.X, iv)]
         alone = []
         for k, _ in count.most_common(3):
             mask = np.array([x == k for x in run_keys], dtype=bool)

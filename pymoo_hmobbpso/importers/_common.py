@@ -65,8 +65,9 @@ def edge_pairs(rings: list[np.ndarray], limit: int = MAX_EDGE_PAIRS) -> int:
     """Pairs of edges of ``rings`` (each an (n, 2) array of vertices, closed implicitly)
     whose bounding boxes meet: exact up to ``limit``, and a number above it as soon as the
     count passes it. Each step holds a few million pairs at most, whatever the geometry."""
-    starts = np.concatenate([np.asarray(r, dtype=float) for r in rings])
-    ends = np.concatenate([np.roll(np.asarray(r, dtype=float), -1, axis=0) for r in rings])
+    rings = [np.asarray(r, dtype=float) for r in rings]
+    starts = np.concatenate(rings)
+    ends = np.concatenate([np.roll(r, -1, axis=0) for r in rings])
     lo, hi = np.minimum(starts, ends), np.maximum(starts, ends)
     boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
     tree = shapely.STRtree(boxes)
