@@ -89,10 +89,19 @@ def test_lattice_front_with_many_points_equals_brute_force():
     assert len(brute) >= 8 and same_points(front.F, brute)
 
 
-def test_refined_front_is_verified_and_improves_the_lattice():
+@pytest.fixture(scope="module")
+def small_fronts():
+    """The small map's problem (4 lines), its K = 15 lattice front and its refined front
+    without the net (which has its own test, on a smaller problem)."""
     problem = PathPlanning(small_map(), n_lines=4)
-    lattice = pareto_front_of(problem, resolution=15, refine=False, cache=False)
-    refined = pareto_front_of(problem, resolution=15, cache=False)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(front_module, "_net", lambda problem, X, F: (X, F))
+        return (problem, pareto_front_of(problem, resolution=15, refine=False, cache=False),
+                pareto_front_of(problem, resolution=15, cache=False))
+
+
+def test_refined_front_is_verified_and_improves_the_lattice(small_fronts):
+    problem, lattice, refined = small_fronts
     out = problem.evaluate(refined.X, return_as_dictionary=True)
     assert np.array_equal(out["F"], refined.F) and np.all(out["G"] <= 0)
     # refinement only adds and shortens: every lattice point is weakly dominated
@@ -279,9 +288,8 @@ def test_refinement_lowers_the_turn_or_raises_the_clearance(goal, col):
     assert better >= 3
 
 
-def test_interpolated_candidates_are_feasible_members_of_their_class():
-    problem = PathPlanning(small_map(), n_lines=4)
-    front = pareto_front_of(problem, resolution=15, cache=False)
+def test_interpolated_candidates_are_feasible_members_of_their_class(small_fronts):
+    problem, _, front = small_fronts
     X, F = front_module._interpolated(problem, front.X, front.F_all, [0, 1, 2])
     assert len(X) > len(front.X)
     out = problem.evaluate(X, return_as_dictionary=True)
@@ -291,11 +299,9 @@ def test_interpolated_candidates_are_feasible_members_of_their_class():
     assert len(np.unique(classes)) == len(np.unique(classes[:len(front.X)]))
 
 
-def test_refined_front_goes_below_the_lattice_in_every_objective():
+def test_refined_front_goes_below_the_lattice_in_every_objective(small_fronts):
     """The lattice quantises turns and clearances; the refined front reaches past them."""
-    problem = PathPlanning(small_map(), n_lines=4)
-    lattice = pareto_front_of(problem, resolution=15, refine=False, cache=False)
-    refined = pareto_front_of(problem, resolution=15, cache=False)
+    _, lattice, refined = small_fronts
     assert np.all(refined.F.min(axis=0) <= lattice.F.min(axis=0))
     assert refined.F[:, 0].min() < lattice.F[:, 0].min()
     assert len(refined) > 2 * len(lattice)
@@ -304,8 +310,12 @@ def test_refined_front_goes_below_the_lattice_in_every_objective():
 #: Paths of benchmark runs that beat the version-2 front (FRONT_ALGORITHM = 2) by 0.011 on
 #: narrow-passage (NSGA-II, seed 13) and 0.010 on cluttered (HMOBBPSO2, seed 5), where its
 #: (smoothness, safety) boundary lay inside the true one, and by 0.021 on paper-exp2
-#: (HMOBBPSO2, seed 28), in the interior of a homotopy class; normalised objectives.
+#: (HMOBBPSO2, seed 28), in the interior of a homotopy class; and one that beat the
+#: version-3 front by 0.0097 on nonconvex (HMOBBPSO2, seed 5: shorter at its turn and
+#: clearance than any point of its class, bounds no step of version 3 asked for).
 BEATERS = {
+    "nonconvex": [6.615226906815, 13.531328070416, 19.678511310155, 20.875115246285,
+                  21.275197354619, 20.981579638731, 13.914028749420, 6.957014374710],
     "paper-exp2": [3.480243528276, 10.471395645041, 13.251380207515, 13.845969457165,
                    13.400572869425, 12.913416395742, 12.435018989827, 8.547631101975],
     "narrow-passage": [0.475399736953, 1.41609411019, 2.238336813658, 2.691094679596,
@@ -353,6 +363,7 @@ def test_boundary_pushes_the_smoothness_safety_projection_out(monkeypatch):
     problem = PathPlanning(small_map(), n_lines=4)
     boundary = front_module._boundary
     monkeypatch.setattr(front_module, "_boundary", lambda problem, X, F: (X, F))
+    monkeypatch.setattr(front_module, "_net", lambda problem, X, F: (X, F))
     before = pareto_front_of(problem, resolution=15, cache=False)
     X, F = boundary(problem, before.X, before.F_all)
     out = problem.evaluate(X, return_as_dictionary=True)
@@ -361,3 +372,36 @@ def test_boundary_pushes_the_smoothness_safety_projection_out(monkeypatch):
     lo, hi = before.F_all.min(axis=0), before.F_all.max(axis=0)
     hv = HV(ref_point=np.full(3, 1.1))
     assert hv((F - lo) / (hi - lo)) > hv((before.F_all - lo) / (hi - lo)) * (1 + 1e-4)
+
+
+def test_net_covers_the_shortest_paths_under_any_bounds(monkeypatch):
+    """After the net, no shortest path under random (turn, safety) bounds, refined from the
+    three shortest front points of each class within them, beats the front by more than
+    the net's step; before it, one does (so the check can fail)."""
+    problem = PathPlanning(small_map(), n_lines=3)
+    net = front_module._net
+    monkeypatch.setattr(front_module, "_net", lambda problem, X, F: (X, F))
+    before = pareto_front_of(problem, resolution=9, cache=False)
+    h = 0.03
+    X, F = net(problem, before.X, before.F_all, h=h, grid=4)
+    out = problem.evaluate(X, return_as_dictionary=True)
+    assert np.all(out["G"][:, 0] <= 0) and np.array_equal(out["F"], F)
+    assert additive_epsilon(F, before.F_all) <= 0.0
+    rng = np.random.default_rng(1)
+    lo, span = F.min(axis=0), np.ptp(F, axis=0)
+    cls = front_module._classes(problem, X)
+    found = []
+    for s, c in zip(rng.uniform(lo[1], lo[1] + span[1], 40),
+                    rng.uniform(lo[2], lo[2] + span[2], 40), strict=True):
+        inside = np.flatnonzero((F[:, 1] <= s) & (F[:, 2] <= c))
+        for label in np.unique(cls[inside]):
+            rows = inside[cls[inside] == label]
+            for k in rows[np.argsort(F[rows, 0])][:3]:
+                z = front_module._refine_point(problem, X[k], np.array([F[k, 0], s, c]),
+                                               -np.log(c) / problem.alpha, OBJECTIVES)
+                if z is not None:
+                    found.append(z)
+    out = problem.evaluate(np.array(found), return_as_dictionary=True)
+    paths = (out["F"][out["G"][:, 0] <= 0] - lo) / span
+    assert additive_epsilon((before.F_all - lo) / span, paths) > h
+    assert additive_epsilon((F - lo) / span, paths) <= h

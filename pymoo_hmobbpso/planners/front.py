@@ -41,7 +41,7 @@ __all__ = ["FRONT_RESOLUTION", "ParetoFront", "front_cache_dir", "pareto_front_o
 FRONT_RESOLUTION = 100
 
 #: Version of the front algorithm; part of the cache key (bump it when the result changes).
-FRONT_ALGORITHM = 3
+FRONT_ALGORITHM = 4
 
 #: Normalised step of :func:`_boundary`: the thinning of the pushed points and the largest
 #: gap it leaves between neighbours of a two-objective projection of the front.
@@ -50,6 +50,19 @@ BOUNDARY_STEP = 0.003
 #: Number of slices of the front by largest turn whose (length, safety) gaps
 #: :func:`_boundary` bisects last.
 BOUNDARY_SLICES = 64
+
+#: Normalised step of the net (:func:`_net`): it splits a cell of (largest turn, safety)
+#: bounds while the cell is wider than this and its shortest lengths differ by more.
+NET_STEP = 0.008
+
+#: Cells per side of the net's first grid.
+NET_GRID = 16
+
+#: Share of the front's points a homotopy class needs for the net to solve its requests.
+NET_CLASS_SHARE = 0.02
+
+#: Most refinements of the net: a bound on its time for a front it cannot cover.
+NET_MOST = 50_000
 
 #: Where the fronts of the built-in maps are shipped (inside the package, so in the wheel).
 SHIPPED_DIR = Path(__file__).with_name("fronts")
@@ -777,6 +790,116 @@ def _interpolated(problem: PathModel, X: np.ndarray, F: np.ndarray, cols: list[i
     return Xc[ok], Fc[ok]
 
 
+class _Pool:
+    """The net's points: X, F, homotopy class and the (turn, safety) bounds under which
+    each is known to be the shortest of its class (-inf: not known), growing in place."""
+
+    def __init__(self, X: np.ndarray, F: np.ndarray, cls: np.ndarray) -> None:
+        self.n = len(X)
+        self.X, self.F, self.cls = X.copy(), F.copy(), cls.copy()
+        self.bounds = np.full((self.n, 2), -np.inf)
+
+    def add(self, x: np.ndarray, f: np.ndarray, label: int, bounds: tuple[float, float]):
+        if self.n == len(self.X):
+            grow = max(1024, self.n)
+            self.X = np.vstack([self.X, np.zeros((grow, self.X.shape[1]))])
+            self.F = np.vstack([self.F, np.zeros((grow, 3))])
+            self.cls = np.r_[self.cls, np.zeros(grow, dtype=self.cls.dtype)]
+            self.bounds = np.vstack([self.bounds, np.full((grow, 2), -np.inf)])
+        k = self.n
+        self.X[k], self.F[k], self.cls[k], self.bounds[k] = x, f, label, bounds
+        self.n += 1
+
+    def within(self, s: float, c: float) -> np.ndarray:
+        """Which points turn by at most s and have safety at most c."""
+        F = self.F[:self.n]
+        return (F[:, 1] <= s) & (F[:, 2] <= c)
+
+    def shortest(self, s: float, c: float) -> float:
+        """The least length of a point within the bounds (inf when there is none)."""
+        m = self.within(s, c)
+        return float(self.F[:self.n][m, 0].min()) if m.any() else np.inf
+
+
+def _net(problem: PathModel, X: np.ndarray, F: np.ndarray, h: float = NET_STEP,
+         grid: int = NET_GRID, most: int = NET_MOST) -> tuple[np.ndarray, np.ndarray]:
+    """The front (three objectives) with an adaptive net of shortest paths under bounds.
+
+    A request (s, c) asks, per large homotopy class, for the shortest path turning by at
+    most s with safety at most c, refined from the class's shortest point within those
+    bounds. Requests start on a ``grid`` x ``grid`` grid of the front's (turn, safety)
+    range; a cell is split in its wider side while it is wider than ``h`` (normalised)
+    and the shortest length within its loosest corner's bounds is more than ``h`` below
+    that of its tightest corner, the new corners requested. With each request solved,
+    every path whose (turn, safety) lies in a finished cell is then within ``h`` of a front
+    point in every normalised objective. Every new point is verified by the evaluator.
+    """
+    lo = F.min(axis=0)
+    span = np.ptp(F, axis=0)
+    span = np.where(span > 0, span, 1.0)
+    cls = _classes(problem, X)
+    labels, counts = np.unique(cls, return_counts=True)
+    large = labels[counts >= NET_CLASS_SHARE * len(X)]
+    pool = _Pool(X, F, cls)
+    floor = 1e-9 * max(1.0, problem.st_length)
+    asked: set = set()
+    budget = [most]
+
+    def request(s: float, c: float) -> None:
+        if (s, c) in asked or c <= 0.0:
+            return
+        asked.add((s, c))
+        d = max(-np.log(c) / problem.alpha, floor)
+        inside = pool.within(s, c)  # the points before this request's
+        for label in large:
+            m = np.flatnonzero(inside & (pool.cls[:len(inside)] == label))
+            if not len(m) or budget[0] <= 0:
+                continue
+            k = m[np.argmin(pool.F[m, 0])]
+            if pool.bounds[k, 0] >= s and pool.bounds[k, 1] >= c:
+                continue  # already the shortest under looser bounds
+            budget[0] -= 1
+            z = _refine_point(problem, pool.X[k].copy(), np.array([pool.F[k, 0], s, c]), d,
+                              OBJECTIVES)
+            if z is None:  # no shorter path from k: k is the answer for these bounds too
+                if np.all(pool.bounds[k] <= (s, c)):
+                    pool.bounds[k] = (s, c)
+                continue
+            Fz, ok = _evaluate(problem, z[None, :])
+            if ok[0]:
+                pool.add(z, Fz[0], label, (s, c))
+
+    ts = lo[1] + np.linspace(0.0, 1.0, grid + 1) * span[1]
+    cs = lo[2] + np.linspace(0.0, 1.0, grid + 1) * span[2]
+    for s in ts:
+        for c in cs:
+            request(float(s), float(c))
+    cells = [(ts[i], ts[i + 1], cs[j], cs[j + 1]) for i in range(grid) for j in range(grid)]
+    hs, hc, hl = h * span[1], h * span[2], h * span[0]
+    while cells and budget[0] > 0:
+        s0, s1, c0, c1 = cells.pop()
+        if s1 - s0 <= hs and c1 - c0 <= hc:
+            continue
+        loose = pool.shortest(s1, c1)
+        if loose == np.inf or pool.shortest(s0, c0) - loose <= hl:
+            continue
+        if (s1 - s0) / hs >= (c1 - c0) / hc:
+            sm = 0.5 * (s0 + s1)
+            request(float(sm), float(c0))
+            request(float(sm), float(c1))
+            cells += [(s0, sm, c0, c1), (sm, s1, c0, c1)]
+        else:
+            cm = 0.5 * (c0 + c1)
+            request(float(s0), float(cm))
+            request(float(s1), float(cm))
+            cells += [(s0, s1, c0, cm), (s0, s1, cm, c1)]
+    new = np.arange(len(X), pool.n)
+    if not len(new):
+        return X, F
+    keep = _merged(F, pool.F[new])
+    return np.vstack([X, pool.X[new]])[keep], np.vstack([F, pool.F[new]])[keep]
+
+
 def _compute(problem: PathModel, objectives: tuple[str, ...], K: int,
              refine: bool, extra: ParetoFront | None = None, band: int = 0) -> ParetoFront:
     """The front; ``extra`` (the refined three-objective front, for a two-objective one) adds
@@ -809,6 +932,7 @@ def _compute(problem: PathModel, objectives: tuple[str, ...], K: int,
         X, F = np.vstack([X, Xi])[keep], np.vstack([F, Fi])[keep]
         if len(objectives) == 3:
             X, F = _boundary(problem, X, F)
+            X, F = _net(problem, X, F)
     order = np.lexsort(F[:, cols][:, ::-1].T)
     X, F = X[order], F[order]
     return ParetoFront(F=F[:, cols].copy(), X=X.copy(), objectives=objectives, F_all=F.copy(),
