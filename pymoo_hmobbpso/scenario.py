@@ -34,6 +34,7 @@ from pymoo_hmobbpso.importers._common import (
     COORD_LIMIT,
     MAX_EDGE_PAIRS,
     MAX_FILE_BYTES,
+    MAX_INFLATE_PAIRS,
     MAX_OBSTACLES,
     MIN_EXTENT,
     check_edge_pairs,
@@ -45,7 +46,7 @@ from pymoo_hmobbpso.importers._common import (
 FORMAT_VERSION = 2
 
 __all__ = ["Scenario", "ScenarioError", "FORMAT_VERSION", "COORD_LIMIT", "MIN_EXTENT",
-           "MAX_FILE_BYTES", "MAX_OBSTACLES", "MAX_EDGE_PAIRS"]
+           "MAX_FILE_BYTES", "MAX_OBSTACLES", "MAX_EDGE_PAIRS", "MAX_INFLATE_PAIRS"]
 
 
 def _plain(p: Any) -> tuple[float, ...]:
@@ -225,7 +226,8 @@ class Scenario:
             shell, hs = _split_obstacle(o, f"obstacle {k}")
             shells.append(_as_ring(shell, f"obstacle {k}"))
             holes.append([_as_ring(h, f"obstacle {k} hole {j}") for j, h in enumerate(hs)])
-            check_edge_pairs([shells[-1], *holes[-1]], f"obstacle {k}")  # before GEOS sees it
+            # before GEOS checks or inflates it
+            check_edge_pairs([shells[-1], *holes[-1]], f"obstacle {k}", r)
         self.obstacles: list[np.ndarray] = shells
         #: Holes of each obstacle (lists of rings; empty for a simple polygon).
         self.holes: list[list[np.ndarray]] = holes

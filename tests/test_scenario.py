@@ -339,6 +339,8 @@ def test_edge_pairs_counts_edges_whose_boxes_meet():
     square = np.array(SQUARE, float)
     assert edge_pairs([square]) == 4  # each edge meets its two neighbours
     assert edge_pairs([square, (square - 50) * 0.2 + 50]) == 8  # a hole apart from the shell
+    assert edge_pairs([square], margin=9.0) == 4  # opposite edges 20 apart: not yet
+    assert edge_pairs([square], margin=10.0) == 6  # grown by half their distance, they meet
     full = edge_pairs([_star(1000)])
     assert 40_000 < full < 50_000  # about n² / 22 (45,628 here)
     assert 100 < edge_pairs([_star(1000)], limit=100) < full  # stops once past the limit
@@ -372,6 +374,22 @@ def test_an_obstacle_too_intricate_to_check_is_refused_before_geos_sees_it(tmp_p
     # a limit on the pairs, not on the vertices: 3,000 vertices of a circle have 6,000
     a = np.linspace(0, 2 * np.pi, 3000, endpoint=False)
     assert make(obstacles=[np.c_[50 + 5 * np.cos(a), 50 + 5 * np.sin(a)]]).n_obstacles == 1
+
+
+def test_an_obstacle_too_intricate_to_inflate_is_refused_before_geos_inflates_it(
+        monkeypatch):
+    """Inflating a star whose spikes are narrower than the robot examines every pair of
+    edges within the radius of each other (20,000 vertices: minutes): refused first, and
+    named; the same star loads for a point robot."""
+    from pymoo_hmobbpso.importers import _common
+
+    monkeypatch.setattr(_common, "MAX_INFLATE_PAIRS", 20_000)  # the star: 7,152; grown: 24,540
+    with pytest.raises(ScenarioError, match=r"^obstacle 1 is too intricate to inflate by the "
+                       r"robot radius 2: more than 20,000 pairs of its 400 edges have "
+                       r"bounding boxes within 2 of each other"):
+        make(obstacles=[SQUARE, _star(400)], robot_radius=2.0)
+    assert make(obstacles=[SQUARE, _star(400)]).n_obstacles == 2
+    assert make(obstacles=[SQUARE, _star(400)], robot_radius=0.1).n_obstacles == 2
 
 
 _number = st.one_of(st.integers(-10**400, 10**400), st.floats(allow_nan=True, allow_infinity=True),

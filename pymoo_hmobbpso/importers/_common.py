@@ -16,6 +16,7 @@ import shapely
 from pymoo_hmobbpso.errors import ScenarioError
 
 __all__ = ["COORD_LIMIT", "MIN_EXTENT", "MAX_FILE_BYTES", "MAX_OBSTACLES", "MAX_EDGE_PAIRS",
+           "MAX_INFLATE_PAIRS",
            "finite_number", "check_obstacle_count", "edge_pairs", "check_edge_pairs",
            "read_bytes", "read_text", "parse_json", "read_json"]
 
@@ -40,6 +41,11 @@ MAX_OBSTACLES = 50_000
 #: a grid map within MAX_GRID_BOXES makes single rings of 50,000 vertices and more.
 MAX_EDGE_PAIRS = 20_000_000
 
+#: Most pairs of an obstacle's edges within the robot radius of each other (bounding boxes
+#: grown by it): inflating it by the radius costs about 3-5 us per pair (a star of 10,000
+#: vertices and 7 million such pairs, radius 0.5: 33 s).
+MAX_INFLATE_PAIRS = 5_000_000
+
 
 def finite_number(v: Any) -> bool:
     """Whether ``v`` read from a file is a number (int or float, not a boolean) with a finite
@@ -61,14 +67,16 @@ def check_obstacle_count(count: int, source: str) -> None:
             f"simplify them, or crop the map, first")
 
 
-def edge_pairs(rings: list[np.ndarray], limit: int = MAX_EDGE_PAIRS) -> int:
+def edge_pairs(rings: list[np.ndarray], limit: int = MAX_EDGE_PAIRS,
+               margin: float = 0.0) -> int:
     """Pairs of edges of ``rings`` (each an (n, 2) array of vertices, closed implicitly)
-    whose bounding boxes meet: exact up to ``limit``, and a number above it as soon as the
-    count passes it. Each step holds a few million pairs at most, whatever the geometry."""
+    whose bounding boxes, grown by ``margin`` on every side, meet: exact up to ``limit``,
+    and a number above it as soon as the count passes it. Each step holds a few million
+    pairs at most, whatever the geometry."""
     rings = [np.asarray(r, dtype=float) for r in rings]
     starts = np.concatenate(rings)
     ends = np.concatenate([np.roll(r, -1, axis=0) for r in rings])
-    lo, hi = np.minimum(starts, ends), np.maximum(starts, ends)
+    lo, hi = np.minimum(starts, ends) - margin, np.maximum(starts, ends) + margin
     boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
     tree = shapely.STRtree(boxes)
     n, done, ordered, chunk = len(boxes), 0, 0, 256
@@ -82,20 +90,30 @@ def edge_pairs(rings: list[np.ndarray], limit: int = MAX_EDGE_PAIRS) -> int:
     return (ordered - n) // 2
 
 
-def check_edge_pairs(rings: list[np.ndarray], what: str) -> None:
+def check_edge_pairs(rings: list[np.ndarray], what: str, radius: float = 0.0) -> None:
     """A ScenarioError naming ``what`` when the obstacle made of ``rings`` has more than
     :data:`MAX_EDGE_PAIRS` pairs of edges whose bounding boxes meet, raised before GEOS sees
-    it (its self-intersection check would take seconds to minutes). Nothing is counted when
-    the edges are too few to reach the limit (6,325 or fewer)."""
+    it (its self-intersection check would take seconds to minutes); with a robot ``radius``
+    > 0, also when more than :data:`MAX_INFLATE_PAIRS` pairs of edges come within the radius
+    of each other (inflating the obstacle by it examines each such pair). Nothing is counted
+    when the edges are too few to reach the limits."""
     n = sum(len(r) for r in rings)
-    if n * (n - 1) // 2 <= MAX_EDGE_PAIRS or edge_pairs(rings, MAX_EDGE_PAIRS) <= MAX_EDGE_PAIRS:
-        return
-    raise ScenarioError(
-        f"{what} is too intricate to check: more than {MAX_EDGE_PAIRS:,} pairs of its {n:,} "
-        f"edges have overlapping bounding boxes, over the limit of {MAX_EDGE_PAIRS:,} "
-        f"(MAX_EDGE_PAIRS; an ordinary outline has 1 to 3 per edge), and the check for "
-        f"self-intersections examines every such pair; simplify it or split it into smaller "
-        f"obstacles first")
+    pairs = n * (n - 1) // 2
+    if pairs > MAX_EDGE_PAIRS and edge_pairs(rings, MAX_EDGE_PAIRS) > MAX_EDGE_PAIRS:
+        raise ScenarioError(
+            f"{what} is too intricate to check: more than {MAX_EDGE_PAIRS:,} pairs of its {n:,} "
+            f"edges have overlapping bounding boxes, over the limit of {MAX_EDGE_PAIRS:,} "
+            f"(MAX_EDGE_PAIRS; an ordinary outline has 1 to 3 per edge), and the check for "
+            f"self-intersections examines every such pair; simplify it or split it into smaller "
+            f"obstacles first")
+    if radius > 0 and pairs > MAX_INFLATE_PAIRS \
+            and edge_pairs(rings, MAX_INFLATE_PAIRS, radius) > MAX_INFLATE_PAIRS:
+        raise ScenarioError(
+            f"{what} is too intricate to inflate by the robot radius {radius:g}: more than "
+            f"{MAX_INFLATE_PAIRS:,} pairs of its {n:,} edges have bounding boxes within "
+            f"{radius:g} of each other, over the limit of {MAX_INFLATE_PAIRS:,} "
+            f"(MAX_INFLATE_PAIRS), and inflating it examines every such pair; simplify its "
+            f"outline (an occupancy grid's with tolerance=), split it, or use a smaller radius")
 
 
 # ---------------------------------------------------------------------- reading files
