@@ -1036,8 +1036,10 @@ def pareto_front_of(problem: PathModel, objectives=OBJECTIVES,
         and add the refined shortest and safest encoded paths; with three objectives also
         each homotopy class's bottleneck extremes (:func:`_extended`); then convex
         combinations of neighbouring members of a class (:func:`_interpolated`); with
-        three objectives last the (smoothness, safety) boundary pushed out and the gaps of
-        the two-objective projections bisected (:func:`_boundary`).
+        three objectives then the (smoothness, safety) boundary pushed out and the gaps of
+        the two-objective projections bisected (:func:`_boundary`), and last the shortest
+        paths of the large homotopy classes under an adaptive net of (largest turn,
+        safety) bounds (:func:`_net`).
         ``refine=False`` gives the exact front of the uniform lattice.
     band
         With ``refine``, also put 2 * band + 1 lattice values per line at spacing h / band
