@@ -107,13 +107,14 @@ def _tiff(path, samples, bits, sample_format=1, photometric=1):
     return path
 
 
-def _fits(path, samples):
-    """A one-row 32-bit integer FITS image."""
-    cards = ["SIMPLE  =                    T", "BITPIX  =                   32",
+def _fits(path, samples, bits=32):
+    """A one-row signed integer FITS image of ``bits`` (16 or 32) bits."""
+    cards = ["SIMPLE  =                    T", f"BITPIX  = {bits:>20}",
              "NAXIS   =                    2", f"NAXIS1  = {len(samples):>20}",
              "NAXIS2  =                    1", "END"]
     head = "".join(c.ljust(80) for c in cards).ljust(2880).encode()
-    path.write_bytes(head + np.asarray(samples, dtype=">i4").tobytes().ljust(2880, b"\0"))
+    data = np.asarray(samples, dtype=f">i{bits // 8}").tobytes()
+    path.write_bytes(head + data.ljust(2880, b"\0"))
     return path
 
 
@@ -149,6 +150,10 @@ def test_wide_images_of_unknown_depth_or_out_of_range_are_refused(tmp_path):
     with pytest.raises(ScenarioError, match=r"f.fits: a 32-bit integer FITS image .*not "
                                             r"supported: its white level is unknown"):
         read_occupancy_grid(_fits(tmp_path / "f.fits", [0, 100]))  # was read as 16-bit
+    # FITS samples are signed: Pillow gives their bits as unsigned (-100 read as 65436)
+    with pytest.raises(ScenarioError, match=r"f16.fits: a 16-bit integer FITS image .*not "
+                                            r"supported: its white level is unknown"):
+        read_occupancy_grid(_fits(tmp_path / "f16.fits", [-100, 0, 100, 32767], 16))
     with pytest.raises(ScenarioError, match=r"s16.tif: a 16-bit signed integer image has "
                                             r"pixel values from -1 to 5; .* \[0, 32767\]"):
         read_occupancy_grid(_tiff(tmp_path / "s16.tif", [-1, 5], 16, sample_format=2))

@@ -244,8 +244,8 @@ def _wide_samples(img: Any, path: Path) -> tuple[np.ndarray, float, str, bool]:
       0 (WhiteIsZero) makes 0 white, which Pillow leaves as it is above 8 bits;
     - PNG and PGM: 65535 (a PNG's only depth above 8; Pillow scales a PGM's samples from its
       maxval to 0..65535, ``pillow>=9.1``), and any other format's 16-bit mode;
-    - any other 32-bit integer image (FITS, IM, McIdas): its white level is unknown, a
-      ScenarioError.
+    - any other 32-bit integer image (FITS, IM, McIdas), and a 16-bit FITS image (signed,
+      offset by a BZERO Pillow does not apply): its white level is unknown, a ScenarioError.
     """
     mode, fmt = img.mode, img.format
     if fmt == "TIFF":
@@ -265,7 +265,8 @@ def _wide_samples(img: Any, path: Path) -> tuple[np.ndarray, float, str, bool]:
         values = raw.view(np.uint32) if bits == 32 and raw.dtype == np.int32 else raw
         kind = "a 16-bit image" if bits == 16 else f"{_a(bits)} {bits}-bit integer image"
         return values.astype(float), float(2**bits - 1), kind, white_is_zero
-    if mode.startswith("I;16") or (mode == "I" and fmt in ("PNG", "PPM")):
+    if (mode.startswith("I;16") and fmt != "FITS") or (mode == "I" and fmt in ("PNG", "PPM")):
+        # a FITS image's samples are signed, with an offset (BZERO) Pillow does not apply
         return raw.astype(float), 65535.0, "a 16-bit image", False
     raise ScenarioError(f"{path}: {_a(bits)} {bits}-bit integer {fmt} image (Pillow mode "
                         f"{mode}) is not supported: its white level is unknown; save the map "
