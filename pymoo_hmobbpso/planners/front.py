@@ -821,62 +821,72 @@ class _Pool:
         return float(self.F[:self.n][m, 0].min()) if m.any() else np.inf
 
 
+class _Requests:
+    """The net's requests: ``ask(s, c)`` refines, per large homotopy class, the class's
+    shortest point turning by at most s with safety at most c into the shortest path
+    under those bounds, and adds it to the pool when the evaluator confirms it; at most
+    ``most`` refinements in all."""
+
+    def __init__(self, problem: PathModel, pool: _Pool, large: np.ndarray, most: int):
+        self.problem, self.pool, self.large, self.budget = problem, pool, large, most
+        self.floor = 1e-9 * max(1.0, problem.st_length)
+        self.asked: set = set()
+
+    def ask(self, s: float, c: float) -> None:
+        pool = self.pool
+        if (s, c) in self.asked or c <= 0.0:
+            return
+        self.asked.add((s, c))
+        d = max(-np.log(c) / self.problem.alpha, self.floor)
+        inside = pool.within(s, c)  # the points before this request's
+        for label in self.large:
+            m = np.flatnonzero(inside & (pool.cls[:len(inside)] == label))
+            if not len(m) or self.budget <= 0:
+                continue
+            k = m[np.argmin(pool.F[m, 0])]
+            if pool.bounds[k, 0] >= s and pool.bounds[k, 1] >= c:
+                continue  # already the shortest under looser bounds
+            self.budget -= 1
+            z = _refine_point(self.problem, pool.X[k].copy(),
+                              np.array([pool.F[k, 0], s, c]), d, OBJECTIVES)
+            if z is None:  # no shorter path from k: k is the answer for these bounds too
+                if np.all(pool.bounds[k] <= (s, c)):
+                    pool.bounds[k] = (s, c)
+                continue
+            Fz, ok = _evaluate(self.problem, z[None, :])
+            if ok[0]:
+                pool.add(z, Fz[0], label, (s, c))
+
+
 def _net(problem: PathModel, X: np.ndarray, F: np.ndarray, h: float = NET_STEP,
          grid: int = NET_GRID, most: int = NET_MOST) -> tuple[np.ndarray, np.ndarray]:
     """The front (three objectives) with an adaptive net of shortest paths under bounds.
 
     A request (s, c) asks, per large homotopy class, for the shortest path turning by at
     most s with safety at most c, refined from the class's shortest point within those
-    bounds. Requests start on a ``grid`` x ``grid`` grid of the front's (turn, safety)
-    range; a cell is split in its wider side while it is wider than ``h`` (normalised)
-    and the shortest length within its loosest corner's bounds is more than ``h`` below
-    that of its tightest corner, the new corners requested. With each request solved,
-    every path whose (turn, safety) lies in a finished cell is then within ``h`` of a front
-    point in every normalised objective. Every new point is verified by the evaluator.
+    bounds (:class:`_Requests`). Requests start on a ``grid`` x ``grid`` grid of the
+    front's (turn, safety) range; a cell is split in its wider side while it is wider than
+    ``h`` (normalised) and the shortest length within its loosest corner's bounds is more
+    than ``h`` below that of its tightest corner, the new corners requested. With each
+    request solved, every path whose (turn, safety) lies in a finished cell is then within
+    ``h`` of a front point in every normalised objective. Every new point is verified by
+    the evaluator.
     """
     lo = F.min(axis=0)
     span = np.ptp(F, axis=0)
     span = np.where(span > 0, span, 1.0)
     cls = _classes(problem, X)
     labels, counts = np.unique(cls, return_counts=True)
-    large = labels[counts >= NET_CLASS_SHARE * len(X)]
     pool = _Pool(X, F, cls)
-    floor = 1e-9 * max(1.0, problem.st_length)
-    asked: set = set()
-    budget = [most]
-
-    def request(s: float, c: float) -> None:
-        if (s, c) in asked or c <= 0.0:
-            return
-        asked.add((s, c))
-        d = max(-np.log(c) / problem.alpha, floor)
-        inside = pool.within(s, c)  # the points before this request's
-        for label in large:
-            m = np.flatnonzero(inside & (pool.cls[:len(inside)] == label))
-            if not len(m) or budget[0] <= 0:
-                continue
-            k = m[np.argmin(pool.F[m, 0])]
-            if pool.bounds[k, 0] >= s and pool.bounds[k, 1] >= c:
-                continue  # already the shortest under looser bounds
-            budget[0] -= 1
-            z = _refine_point(problem, pool.X[k].copy(), np.array([pool.F[k, 0], s, c]), d,
-                              OBJECTIVES)
-            if z is None:  # no shorter path from k: k is the answer for these bounds too
-                if np.all(pool.bounds[k] <= (s, c)):
-                    pool.bounds[k] = (s, c)
-                continue
-            Fz, ok = _evaluate(problem, z[None, :])
-            if ok[0]:
-                pool.add(z, Fz[0], label, (s, c))
-
+    req = _Requests(problem, pool, labels[counts >= NET_CLASS_SHARE * len(X)], most)
     ts = lo[1] + np.linspace(0.0, 1.0, grid + 1) * span[1]
     cs = lo[2] + np.linspace(0.0, 1.0, grid + 1) * span[2]
     for s in ts:
         for c in cs:
-            request(float(s), float(c))
+            req.ask(float(s), float(c))
     cells = [(ts[i], ts[i + 1], cs[j], cs[j + 1]) for i in range(grid) for j in range(grid)]
     hs, hc, hl = h * span[1], h * span[2], h * span[0]
-    while cells and budget[0] > 0:
+    while cells and req.budget > 0:
         s0, s1, c0, c1 = cells.pop()
         if s1 - s0 <= hs and c1 - c0 <= hc:
             continue
@@ -885,13 +895,13 @@ def _net(problem: PathModel, X: np.ndarray, F: np.ndarray, h: float = NET_STEP,
             continue
         if (s1 - s0) / hs >= (c1 - c0) / hc:
             sm = 0.5 * (s0 + s1)
-            request(float(sm), float(c0))
-            request(float(sm), float(c1))
+            req.ask(float(sm), float(c0))
+            req.ask(float(sm), float(c1))
             cells += [(s0, sm, c0, c1), (sm, s1, c0, c1)]
         else:
             cm = 0.5 * (c0 + c1)
-            request(float(s0), float(cm))
-            request(float(s1), float(cm))
+            req.ask(float(s0), float(cm))
+            req.ask(float(s1), float(cm))
             cells += [(s0, s1, c0, cm), (s0, s1, cm, c1)]
     new = np.arange(len(X), pool.n)
     if not len(new):
