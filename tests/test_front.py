@@ -405,3 +405,17 @@ def test_net_covers_the_shortest_paths_under_any_bounds(monkeypatch):
     paths = (out["F"][out["G"][:, 0] <= 0] - lo) / span
     assert additive_epsilon((before.F_all - lo) / span, paths) > h
     assert additive_epsilon((F - lo) / span, paths) <= h
+
+
+def test_net_leaves_a_front_without_a_range_alone(monkeypatch):
+    """One point (no range of turn or safety): nothing to net, no refinement asked for."""
+    problem = PathPlanning(small_map(), n_lines=3)
+    X = np.array([[3.0, 3.0, 3.0]])
+    F = problem.evaluate(X, return_as_dictionary=True)["F"]
+
+    def refine(*args, **kwargs):
+        raise AssertionError("the net asked for a refinement")
+
+    monkeypatch.setattr(front_module, "_refine_point", refine)
+    Xn, Fn = front_module._net(problem, X, F)
+    assert Xn is X and Fn is F

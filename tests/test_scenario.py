@@ -386,10 +386,11 @@ def test_an_obstacle_too_intricate_to_inflate_is_refused_before_geos_inflates_it
     monkeypatch.setattr(_common, "MAX_INFLATE_PAIRS", 20_000)  # the star: 7,152; grown: 24,540
     with pytest.raises(ScenarioError, match=r"^obstacle 1 is too intricate to inflate by the "
                        r"robot radius 2: more than 20,000 pairs of its 400 edges have "
-                       r"bounding boxes within 2 of each other"):
+                       r"bounding boxes within 4 \(twice the radius\) of each other"):
         make(obstacles=[SQUARE, _star(400)], robot_radius=2.0)
-    assert make(obstacles=[SQUARE, _star(400)]).n_obstacles == 2
     assert make(obstacles=[SQUARE, _star(400)], robot_radius=0.1).n_obstacles == 2
+    monkeypatch.setattr(_common, "MAX_INFLATE_PAIRS", 5_000)  # below even the star's own
+    assert make(obstacles=[SQUARE, _star(400)]).n_obstacles == 2  # no radius: not counted
 
 
 _number = st.one_of(st.integers(-10**400, 10**400), st.floats(allow_nan=True, allow_infinity=True),

@@ -41,9 +41,10 @@ MAX_OBSTACLES = 50_000
 #: a grid map within MAX_GRID_BOXES makes single rings of 50,000 vertices and more.
 MAX_EDGE_PAIRS = 20_000_000
 
-#: Most pairs of an obstacle's edges within the robot radius of each other (bounding boxes
-#: grown by it): inflating it by the radius costs about 3-5 us per pair (a star of 10,000
-#: vertices and 7 million such pairs, radius 0.5: 33 s).
+#: Most pairs of an obstacle's edges whose bounding boxes, each grown by the robot radius,
+#: meet (edges within about twice the radius of each other): inflating the obstacle by the
+#: radius costs about 3-5 us per pair (a star of 10,000 vertices and 7 million such pairs,
+#: radius 0.5: 33 s).
 MAX_INFLATE_PAIRS = 5_000_000
 
 
@@ -94,8 +95,9 @@ def check_edge_pairs(rings: list[np.ndarray], what: str, radius: float = 0.0) ->
     """A ScenarioError naming ``what`` when the obstacle made of ``rings`` has more than
     :data:`MAX_EDGE_PAIRS` pairs of edges whose bounding boxes meet, raised before GEOS sees
     it (its self-intersection check would take seconds to minutes); with a robot ``radius``
-    > 0, also when more than :data:`MAX_INFLATE_PAIRS` pairs of edges come within the radius
-    of each other (inflating the obstacle by it examines each such pair). Nothing is counted
+    > 0, also when more than :data:`MAX_INFLATE_PAIRS` pairs of edges have bounding boxes
+    that meet once each is grown by the radius (inflating the obstacle by it examines each
+    such pair). Nothing is counted
     when the edges are too few to reach the limits."""
     n = sum(len(r) for r in rings)
     pairs = n * (n - 1) // 2
@@ -111,7 +113,8 @@ def check_edge_pairs(rings: list[np.ndarray], what: str, radius: float = 0.0) ->
         raise ScenarioError(
             f"{what} is too intricate to inflate by the robot radius {radius:g}: more than "
             f"{MAX_INFLATE_PAIRS:,} pairs of its {n:,} edges have bounding boxes within "
-            f"{radius:g} of each other, over the limit of {MAX_INFLATE_PAIRS:,} "
+            f"{2 * radius:g} (twice the radius) of each other, over the limit of "
+            f"{MAX_INFLATE_PAIRS:,} "
             f"(MAX_INFLATE_PAIRS), and inflating it examines every such pair; simplify its "
             f"outline (an occupancy grid's with tolerance=), split it, or use a smaller radius")
 

@@ -61,8 +61,9 @@ NET_GRID = 16
 #: Share of the front's points a homotopy class needs for the net to solve its requests.
 NET_CLASS_SHARE = 0.02
 
-#: Most refinements of the net: a bound on its time for a front it cannot cover.
-NET_MOST = 50_000
+#: Most refinements of the net: a bound on its time (about 10 ms each) for a front it
+#: cannot cover; the built-in maps take 800-3,000.
+NET_MOST = 10_000
 
 #: Where the fronts of the built-in maps are shipped (inside the package, so in the wheel).
 SHIPPED_DIR = Path(__file__).with_name("fronts")
@@ -792,7 +793,9 @@ def _interpolated(problem: PathModel, X: np.ndarray, F: np.ndarray, cols: list[i
 
 class _Pool:
     """The net's points: X, F, homotopy class and the (turn, safety) bounds under which
-    each is known to be the shortest of its class (-inf: not known), growing in place."""
+    each is taken as the shortest of its class (-inf: none), growing in place. A point is
+    taken so for the bounds that produced it, or for which SLSQP found nothing shorter
+    from it: a heuristic, as SLSQP finds local optima."""
 
     def __init__(self, X: np.ndarray, F: np.ndarray, cls: np.ndarray) -> None:
         self.n = len(X)
@@ -867,13 +870,18 @@ def _net(problem: PathModel, X: np.ndarray, F: np.ndarray, h: float = NET_STEP,
     bounds (:class:`_Requests`). Requests start on a ``grid`` x ``grid`` grid of the
     front's (turn, safety) range; a cell is split in its wider side while it is wider than
     ``h`` (normalised) and the shortest length within its loosest corner's bounds is more
-    than ``h`` below that of its tightest corner, the new corners requested. With each
-    request solved, every path whose (turn, safety) lies in a finished cell is then within
-    ``h`` of a front point in every normalised objective. Every new point is verified by
-    the evaluator.
+    than ``h`` below that of its tightest corner, the new corners requested. Were each
+    request solved to its class's optimum, a path of a large class whose (turn, safety)
+    lies in a finished cell that has a front point within its loosest bounds would be
+    within ``h`` of a front point in every normalised objective; classes under
+    :data:`NET_CLASS_SHARE`, cells with no point within their bounds and SLSQP's local
+    optima are outside that. Every new point is verified by the evaluator. A front with
+    no range in turn or safety is returned as it is.
     """
     lo = F.min(axis=0)
     span = np.ptp(F, axis=0)
+    if not (span[1] > 0 and span[2] > 0):
+        return X, F
     span = np.where(span > 0, span, 1.0)
     cls = _classes(problem, X)
     labels, counts = np.unique(cls, return_counts=True)
