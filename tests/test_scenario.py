@@ -379,7 +379,7 @@ def test_an_obstacle_too_intricate_to_check_is_refused_before_geos_sees_it(tmp_p
 def test_an_obstacle_too_intricate_to_inflate_is_refused_before_geos_inflates_it(
         monkeypatch):
     """Inflating a star whose spikes are narrower than the robot examines every pair of
-    edges within the radius of each other (20,000 vertices: minutes): refused first, and
+    edges within twice the radius of each other (20,000 vertices: minutes): refused first, and
     named; the same star loads for a point robot."""
     from pymoo_hmobbpso.importers import _common
 

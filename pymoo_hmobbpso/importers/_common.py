@@ -97,10 +97,14 @@ def check_edge_pairs(rings: list[np.ndarray], what: str, radius: float = 0.0) ->
     it (its self-intersection check would take seconds to minutes); with a robot ``radius``
     > 0, also when more than :data:`MAX_INFLATE_PAIRS` pairs of edges have bounding boxes
     that meet once each is grown by the radius (inflating the obstacle by it examines each
-    such pair). Nothing is counted
-    when the edges are too few to reach the limits."""
+    such pair). Nothing is counted when the edges are too few to reach the limits."""
     n = sum(len(r) for r in rings)
     pairs = n * (n - 1) // 2
+    grown = edge_pairs(rings, MAX_INFLATE_PAIRS, radius) \
+        if radius > 0 and pairs > MAX_INFLATE_PAIRS else 0
+    # growing the boxes only adds pairs: within the inflation limit, also within the other
+    if radius > 0 and grown <= MAX_INFLATE_PAIRS:
+        return
     if pairs > MAX_EDGE_PAIRS and edge_pairs(rings, MAX_EDGE_PAIRS) > MAX_EDGE_PAIRS:
         raise ScenarioError(
             f"{what} is too intricate to check: more than {MAX_EDGE_PAIRS:,} pairs of its {n:,} "
@@ -108,15 +112,14 @@ def check_edge_pairs(rings: list[np.ndarray], what: str, radius: float = 0.0) ->
             f"(MAX_EDGE_PAIRS; an ordinary outline has 1 to 3 per edge), and the check for "
             f"self-intersections examines every such pair; simplify it or split it into smaller "
             f"obstacles first")
-    if radius > 0 and pairs > MAX_INFLATE_PAIRS \
-            and edge_pairs(rings, MAX_INFLATE_PAIRS, radius) > MAX_INFLATE_PAIRS:
+    if grown > MAX_INFLATE_PAIRS:
         raise ScenarioError(
             f"{what} is too intricate to inflate by the robot radius {radius:g}: more than "
             f"{MAX_INFLATE_PAIRS:,} pairs of its {n:,} edges have bounding boxes within "
             f"{2 * radius:g} (twice the radius) of each other, over the limit of "
-            f"{MAX_INFLATE_PAIRS:,} "
-            f"(MAX_INFLATE_PAIRS), and inflating it examines every such pair; simplify its "
-            f"outline (an occupancy grid's with tolerance=), split it, or use a smaller radius")
+            f"{MAX_INFLATE_PAIRS:,} (MAX_INFLATE_PAIRS), and inflating it examines every such "
+            f"pair; simplify its outline (an occupancy grid's with tolerance=), split it, or "
+            f"use a smaller radius")
 
 
 # ---------------------------------------------------------------------- reading files
