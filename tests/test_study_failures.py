@@ -161,3 +161,29 @@ def test_failed_runs_give_exit_code_1(tmp_path, capsys, monkeypatch):
     assert "hmobbpso study: error: 2 runs failed; first: runs/paper-exp1/hmobbpso_" in err
     assert "RuntimeError: boom" in err and "Traceback" not in err
     assert not (tmp_path / "s" / "report.md").exists()  # no report of an incomplete study
+
+
+def test_a_worker_stopped_by_the_study_prints_no_traceback():
+    """The study stops runs in flight with SIGTERM; a forked worker inherited the study
+    command's SIGTERM handler (KeyboardInterrupt), so an idle one printed its traceback."""
+    code = (
+        "import os, signal, sys, time\n"
+        "from concurrent.futures import ProcessPoolExecutor\n"
+        "from pymoo_hmobbpso.study import runner\n"
+        "def stop(*a):\n"
+        "    raise KeyboardInterrupt\n"
+        "signal.signal(signal.SIGTERM, stop)\n"
+        "pool = ProcessPoolExecutor(2, initializer=runner._worker_init, initargs=(os.getpid(),))\n"
+        "pool.submit(time.sleep, 0.01).result()\n"
+        "time.sleep(0.2)\n"
+        "procs = list(pool._processes.values())\n"
+        "for p in procs:\n"
+        "    p.terminate()\n"
+        "for p in procs:\n"
+        "    p.join(10)\n"
+        "print([p.exitcode for p in procs])\n"
+        "pool.shutdown(wait=False, cancel_futures=True)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60)
+    assert "Traceback" not in out.stderr, out.stderr
+    assert out.stdout.strip() == f"[{-signal.SIGTERM}, {-signal.SIGTERM}]"

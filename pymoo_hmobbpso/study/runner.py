@@ -157,10 +157,14 @@ def _watch_parent(ppid: int, study_pid: int) -> None:
 def _worker_init(study_pid: int) -> None:
     """Pool workers: only the study handles Ctrl-C, and a worker dies with the study.
 
-    On Linux the kernel kills the worker when its parent ends (``PR_SET_PDEATHSIG``);
-    everywhere a daemon thread ends it once the parent is gone (``kill -9`` included).
+    SIGTERM, which the study sends to stop runs in flight, gets its default action again:
+    a forked worker inherits the command's handler that turns it into KeyboardInterrupt,
+    and an idle worker would print that traceback. On Linux the kernel kills the worker
+    when its parent ends (``PR_SET_PDEATHSIG``); everywhere a daemon thread ends it once
+    the parent is gone (``kill -9`` included).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if sys.platform.startswith("linux"):
         try:
             libc = ctypes.CDLL(None, use_errno=True)
