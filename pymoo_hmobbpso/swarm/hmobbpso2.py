@@ -260,10 +260,17 @@ class HMOBBPSO2(Algorithm):
         collision-free path is known (a move for smoothness, which a colliding path's
         search does not need).
 
+    even_moves
+        Share of the path moves that even out the path's sharpest turns: descent steps on
+        a smooth stand-in for its largest turn, each waypoint kept inside its free
+        interval, a random margin from the obstacles and a random tube around the path
+        (``pathmoves.evened_turns``; default 0.4), once a collision-free path is known.
+
     The shares of the targeted moves are drawn one after the other for each candidate, a
     later one replacing an earlier one (centres, bottleneck, fitted curve, clipped turns,
-    unblocking), so with the defaults about 0.10 of the moves are centre moves, 0.13
-    bottleneck moves and 0.16 fitted-curve moves.
+    evened turns, unblocking), so with the defaults about 0.06 of the moves are centre
+    moves, 0.08 bottleneck moves, 0.10 fitted-curve moves, 0.12 clipped turns and 0.4
+    evened turns.
     class_moves
         Share of the path moves that start from the shortest known path of a route class
         (:mod:`pymoo_hmobbpso.swarm.pathclasses`) instead of an archive member (default 0.3).
@@ -311,6 +318,7 @@ class HMOBBPSO2(Algorithm):
         unblock_moves: float = 0.9,
         fit_moves: float = 0.2,
         clip_moves: float = 0.2,
+        even_moves: float = 0.4,
         class_moves: float = 0.3,
         sparse_moves: bool = True,
         blend_moves: float = 0.0,
@@ -347,6 +355,7 @@ class HMOBBPSO2(Algorithm):
         self.unblock_moves = check_probability(unblock_moves, "unblock_moves")
         self.fit_moves = check_probability(fit_moves, "fit_moves")
         self.clip_moves = check_probability(clip_moves, "clip_moves")
+        self.even_moves = check_probability(even_moves, "even_moves")
         self.class_moves = check_probability(class_moves, "class_moves")
         self.sparse_moves = bool(sparse_moves)
         self.blend_moves = check_probability(blend_moves, "blend_moves")
@@ -440,7 +449,8 @@ class HMOBBPSO2(Algorithm):
         self._direct = _plain_vectorised(problem)
         # the lines' free intervals: for the route classes and the moves that read them
         wants = self.class_moves or (self._n_local and (
-            self.detour or self.clear_moves or self.away_moves or self.unblock_moves))
+            self.detour or self.clear_moves or self.away_moves or self.unblock_moves
+            or self.even_moves))
         self._free = free_intervals(problem) if self._paths and wants else None
         self._classes = None
         empty = _Set.empty(*self._dims)
@@ -579,7 +589,8 @@ class HMOBBPSO2(Algorithm):
             L, _ = path_moves(np.vstack(sources), 0, self.xl, self.xu, rng, *extra,
                               origin=rows, unblock=self.unblock_moves if n_pb else 0.0,
                               fit=self.fit_moves,
-                              clip=self.clip_moves if len(self._feasible) else 0.0)
+                              clip=self.clip_moves if len(self._feasible) else 0.0,
+                              even=self.even_moves if len(self._feasible) else 0.0)
             parts.append(L)
             who = np.full(len(rows), -1)
             if n_pb:  # moves of personal bests remember whose

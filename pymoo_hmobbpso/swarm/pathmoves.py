@@ -95,6 +95,7 @@ def path_moves(
     unblock: float = 0.0,
     fit: float = 0.0,
     clip: float = 0.0,
+    even: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``n`` candidates from the paths ``X`` (n_a, m): (candidates (n, m), origin (n,)).
 
@@ -106,7 +107,7 @@ def path_moves(
     Then, each with its own probability and a later one replacing an earlier one: a detour
     (``jump``), an easing of the sharpest turn (``smooth``), a move toward the interval
     centres (``clear``), a bottleneck move (``away``), a move toward a fitted smooth curve
-    (``fit``), turns clipped (``clip``), and for a colliding source path an unblocking move
+    (``fit``), turns clipped (``clip``), turns evened (``even``), and for a colliding source path an unblocking move
     (``unblock``); the moves
     that read the map need ``intervals`` and ``problem``. Results are clipped to the
     bounds. ``origin`` is the row each came from.
@@ -145,6 +146,7 @@ def path_moves(
         (away, reads_map, lambda S: away_from_obstacles(S, problem, intervals, random_state)),
         (fit, problem is not None, lambda S: toward_smooth_curve(S, problem, random_state)),
         (clip, problem is not None, lambda S: clipped_turns(S, problem, random_state)),
+        (even, reads_map, lambda S: evened_turns(S, problem, intervals, random_state)),
     )
     for share, usable, move in targeted:
         if share > 0.0 and usable:
@@ -212,6 +214,92 @@ def clipped_turns(X: np.ndarray, problem, random_state: np.random.Generator) -> 
     y = np.concatenate([np.zeros((len(Y), 1)), np.cumsum(np.tan(phi) * dx, axis=1)], axis=1)
     y -= y[:, -1:] * (xs / xs[-1])[None, :]
     return y[:, 1:-1]
+
+
+def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
+                 random_state: np.random.Generator, steps: int = 160, margin: float = 0.1,
+                 tube: tuple[float, float] = (0.005, 0.3), step: float = 0.02,
+                 power: float = 16.0) -> np.ndarray:
+    """Each path (n, m) after a random number (1..``steps``) of descent steps on its
+    largest turn (the start heading's included), each waypoint kept in a box: the free
+    interval of its line it stands in, shrunk by a random margin (up to ``margin`` of the
+    lines' extent, at most 45 % of the interval's width), and a random tube (``tube``, as
+    shares of that extent, log-uniform) around where it was.
+
+    A move for the smoothness objective. The smoothest path of a route class has several
+    turns equal to the largest (a minimax optimum), which no move of one waypoint or one
+    turn reaches: each step moves all waypoints along the gradient of the ``power``-norm of
+    the turns, a smooth stand-in for their maximum, so the sharpest turns even out together
+    (step i is ``step`` * 0.97^i of the lines' extent). The box keeps the path on its side
+    of every obstacle it passes; the random margin and number of steps give paths from
+    slightly to fully evened, from far from the obstacles to pressed against them."""
+    Y = np.atleast_2d(np.asarray(X, dtype=float))
+    n, m = Y.shape
+    span = float(np.max(np.asarray(problem.xu) - np.asarray(problem.xl)))
+    shrink = random_state.uniform(0.0, margin, n) * span
+    width = np.exp(random_state.uniform(np.log(tube[0]), np.log(tube[1]), n)) * span
+    k = random_state.integers(1, steps + 1, size=n)
+    P = _packed(intervals)
+    idx = _interval_index(Y, P.lo, P.hi, P.start)
+    return _evened_turns(Y, idx, P.lo, P.hi, P.start, np.asarray(problem.xl, dtype=float),
+                         np.asarray(problem.xu, dtype=float), np.diff(problem.all_x),
+                         shrink, width, k, step * span, power - 1.0)
+
+
+@cached_njit(nogil=True)
+def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step,
+                  power):  # pragma: no cover - compiled
+    """The descent of :func:`evened_turns`: ``k[r]`` normalised gradient steps of length
+    ``step`` * 0.97^i on sum |turn / largest|^(power + 1), projected on each waypoint's box
+    (``power`` is the exponent of the gradient's weights)."""
+    n, m = Y.shape
+    out = Y.copy()
+    L = np.empty(m)
+    H = np.empty(m)
+    y = np.zeros(m + 2)
+    th = np.empty(m + 1)
+    w = np.empty(m + 1)
+    gdy = np.empty(m + 1)
+    g = np.empty(m)
+    for r in range(n):
+        for d in range(m):
+            v = Y[r, d]
+            a, b = xl[d], xu[d]
+            q = idx[r, d]
+            if q >= 0:
+                q += start[d]
+                mg = min(margin[r], 0.45 * (hi[q] - lo[q]))
+                a, b = max(a, lo[q] + mg), min(b, hi[q] - mg)
+            L[d] = min(max(a, v - tube[r]), v)
+            H[d] = max(min(b, v + tube[r]), v)
+            y[d + 1] = v
+        for it in range(k[r]):
+            for s in range(m + 1):
+                th[s] = np.arctan2(y[s + 1] - y[s], dx[s])
+            big = 1e-12
+            for s in range(m + 1):
+                tau = th[s] - (th[s - 1] if s > 0 else 0.0)
+                w[s] = tau
+                big = max(big, abs(tau))
+            for s in range(m + 1):
+                u = w[s] / big
+                w[s] = u ** power if u >= 0 else -((-u) ** power)
+            for s in range(m + 1):  # d/d(heading s), then d/d(rise of segment s)
+                gth = w[s] - (w[s + 1] if s < m else 0.0)
+                e = y[s + 1] - y[s]
+                gdy[s] = gth * dx[s] / (dx[s] * dx[s] + e * e)
+            norm = 0.0
+            for d in range(m):
+                g[d] = gdy[d] - gdy[d + 1]
+                norm += g[d] * g[d]
+            if norm <= 0.0:
+                break
+            h = step * 0.97 ** it / np.sqrt(norm)
+            for d in range(m):
+                y[d + 1] = min(max(y[d + 1] - h * g[d], L[d]), H[d])
+        for d in range(m):
+            out[r, d] = y[d + 1]
+    return out
 
 
 def _sine_basis(x: np.ndarray, k: int) -> np.ndarray:
