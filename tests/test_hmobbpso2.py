@@ -157,6 +157,7 @@ def test_planner_seeding_puts_the_exact_extremes_in_the_front(exp1):
     ({"F": 0}, "F \\(the DE scale factor\\) must be a number in"),
     ({"stagnation": 0}, "stagnation must be an integer >= 1"),
     ({"splice": -0.1}, "splice must be a number in"),
+    ({"even_moves": 1.5}, "even_moves must be a number in"),
     ({"sampling": "grid"}, "sampling must be"),
     ({"local_source": "x"}, "unknown local_source"),
 ])

@@ -18,6 +18,7 @@ from pymoo_hmobbpso.swarm.pathmoves import (
     clipped_turns,
     detours,
     ease_sharpest_turn,
+    evened_turns,
     free_intervals,
     path_moves,
     random_paths,
@@ -194,6 +195,61 @@ def test_clipping_turns_flattens_the_sharpest_turn_and_keeps_the_bend(clut):
     assert np.all(clut.smoothness(k) < clut.smoothness(y)) and np.all(k > 1.0)
     # headings summed back from S and the end put back on ST: a path along ST stays there
     assert np.allclose(clipped_turns(np.zeros((3, clut.n_lines)), clut, rng), 0.0)
+
+
+def _minimax_turn(problem, y0, L, H):
+    """The smallest largest turn (degrees) of a path with L <= y <= H: SLSQP on the
+    epigraph (t, y), every turn and the start heading at most t (an independent oracle)."""
+    from scipy.optimize import minimize as scipy_minimize
+
+    def turns(y):
+        th = np.arctan2(np.diff(np.r_[0.0, y, 0.0]), np.diff(problem.all_x))
+        return np.diff(th, prepend=0.0)
+
+    z0 = np.r_[np.abs(turns(y0)).max(), y0]
+    cons = [{"type": "ineq", "fun": lambda z: z[0] - turns(z[1:])},
+            {"type": "ineq", "fun": lambda z: z[0] + turns(z[1:])}]
+    res = scipy_minimize(lambda z: z[0], z0, method="SLSQP", constraints=cons,
+                         bounds=[(0, None)] + list(zip(L, H, strict=True)),
+                         options={"maxiter": 500, "ftol": 1e-12})
+    return np.degrees(res.x[0])
+
+
+def test_evened_turns_reach_the_minimax_turn_inside_the_free_intervals(clut):
+    rng = np.random.default_rng(12)
+    iv = free_intervals(clut)
+    X = random_paths(clut, 400, rng)
+    X = X[np.all(classes_of(X, iv) >= 0, axis=1)][:40]  # every waypoint in a free interval
+    assert len(X) >= 20
+    E = evened_turns(X, clut, iv, rng)
+    # each waypoint stays in the free interval it stood in (so on its side of each obstacle)
+    assert np.array_equal(classes_of(E, iv), classes_of(X, iv))
+    s0, s1 = clut.smoothness(X), clut.smoothness(E)
+    assert np.all(s1 <= s0 + 1e-9) and np.mean(s1 < 0.95 * s0) > 0.5
+    # with no margin, a wide tube and all steps: mostly the largest turn of the best path
+    # in the same boxes, as SLSQP finds it (the descent is local: the turns are not convex)
+    full = evened_turns(X[:10], clut, iv, rng, margin=1e-12, tube=(1.0, 1.0 + 1e-9),
+                        steps=500)
+    close = 0
+    for y0, y1, key in zip(X[:10], full, classes_of(X[:10], iv), strict=True):
+        L = np.array([iv[j][k, 0] for j, k in enumerate(key)])
+        H = np.array([iv[j][k, 1] for j, k in enumerate(key)])
+        best = _minimax_turn(clut, y0, L, H)
+        got = float(clut.smoothness(y1[None])[0])
+        assert got >= best - 1e-6
+        close += got <= 1.03 * best + 0.05
+    assert close >= 7
+
+
+def test_evened_turns_keep_a_straight_path_and_stay_in_the_bounds(clut):
+    rng = np.random.default_rng(13)
+    iv = free_intervals(clut)
+    Z = np.zeros((5, clut.n_lines))  # S-T is straight: nothing to even (where it is free)
+    E = evened_turns(Z, clut, iv, rng)
+    assert np.allclose(E, 0.0)
+    X = rng.uniform(clut.xl, clut.xu, size=(200, clut.n_lines))
+    E = evened_turns(X, clut, iv, rng)
+    assert np.all(E >= clut.xl - 1e-12) and np.all(E <= clut.xu + 1e-12)
 
 
 def test_fitted_curve_moves_change_paths_on_few_lines_too():

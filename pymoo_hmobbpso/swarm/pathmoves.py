@@ -291,6 +291,8 @@ def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step,
             norm = 0.0
             for d in range(m):
                 g[d] = gdy[d] - gdy[d + 1]
+                if (g[d] > 0.0 and y[d + 1] <= L[d]) or (g[d] < 0.0 and y[d + 1] >= H[d]):
+                    g[d] = 0.0  # held by its box: the others move on
                 norm += g[d] * g[d]
             if norm <= 0.0:
                 break
