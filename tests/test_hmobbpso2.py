@@ -53,10 +53,10 @@ def test_n_eval_termination_counts_every_evaluation_exactly(exp1, n_eval):
 
 def test_n_gen_termination_also_works(exp1):
     res = minimize(exp1, HMOBBPSO2(pop_size=20, init_samples=1.0), ("n_gen", 5), seed=1)
-    # 20 initial + 4 generations of 20 particles and (once a path is feasible) 0.4 N = 8
+    # 20 initial + 4 generations of 20 particles and (once a path is feasible) 4 N = 80
     # path moves
     counts = res.algorithm.counts
-    assert counts["swarm"] == 20 + 4 * 20 and counts["local"] in (0, 8, 16, 24, 32)
+    assert counts["swarm"] == 20 + 4 * 20 and counts["local"] in (0, 80, 160, 240, 320)
     assert res.algorithm.evaluator.n_eval == sum(counts.values())
 
 
@@ -152,6 +152,7 @@ def test_planner_seeding_puts_the_exact_extremes_in_the_front(exp1):
     ({"leader": "best"}, "unknown leader 'best'"),
     ({"repair": "magic"}, "unknown repair 'magic'"),
     ({"local_moves": -1}, "local_moves"),
+    ({"local_moves": -0.5}, "local_moves \\(a count, or a float: a share of pop_size\\) must be"),
     ({"init_samples": 0.5}, "init_samples must be a number in"),
     ({"p_gauss": 2}, "p_gauss must be a number in"),
     ({"F": 0}, "F \\(the DE scale factor\\) must be a number in"),

@@ -230,8 +230,8 @@ class HMOBBPSO2(Algorithm):
     local_moves
         Path-aware local moves per generation on a ``PathPlanning`` (shortcuts and string
         pulling of feasible archive members, evaluated with the swarm and offered to the
-        archive): a count, or a share of ``pop_size`` when a float < 1 (default 0.4, i.e.
-        20 for N = 50). Ignored on other problems.
+        archive): a count (an int), or a share of ``pop_size`` (a float; default 4.0, i.e.
+        200 for N = 50). Ignored on other problems.
     local_source, splice
         Where the path moves start (``"archive"``, ``"pbest"``, ``"mixed"``) and the share
         of moves that splice two paths (off by default, see the ablation).
@@ -308,7 +308,7 @@ class HMOBBPSO2(Algorithm):
         mutation_rate: float | None = None,
         mutation_eta: float = 20.0,
         init_samples: float = 10.0,
-        local_moves: int | float = 0.4,
+        local_moves: int | float = 4.0,
         local_source: str = "archive",
         splice: float = 0.0,
         detour: float = 0.0,
@@ -340,11 +340,12 @@ class HMOBBPSO2(Algorithm):
         self.mutation_rate = None if mutation_rate is None else check_probability(
             mutation_rate, "mutation_rate")
         self.mutation_eta = check_float(mutation_eta, "mutation_eta", 0.0, low_open=True)
-        if isinstance(local_moves, float) and not isinstance(local_moves, bool) \
-                and 0.0 <= local_moves < 1.0:
-            self.local_moves: int | float = float(local_moves)
+        if isinstance(local_moves, float):
+            self.local_moves: int | float = check_float(
+                local_moves, "local_moves (a count, or a float: a share of pop_size)", 0.0)
         else:
-            self.local_moves = check_int(local_moves, "local_moves (a count or a share < 1)", 0)
+            self.local_moves = check_int(
+                local_moves, "local_moves (a count, or a float: a share of pop_size)", 0)
         self.init_samples = check_float(init_samples, "init_samples", 1.0)
         self.local_source = check_choice(local_source, "local_source", SOURCES)
         self.splice = check_probability(splice, "splice")

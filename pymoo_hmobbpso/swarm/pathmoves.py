@@ -107,10 +107,10 @@ def path_moves(
     Then, each with its own probability and a later one replacing an earlier one: a detour
     (``jump``), an easing of the sharpest turn (``smooth``), a move toward the interval
     centres (``clear``), a bottleneck move (``away``), a move toward a fitted smooth curve
-    (``fit``), turns clipped (``clip``), turns evened (``even``), and for a colliding source path an unblocking move
-    (``unblock``); the moves
-    that read the map need ``intervals`` and ``problem``. Results are clipped to the
-    bounds. ``origin`` is the row each came from.
+    (``fit``), turns clipped (``clip``), turns evened (``even``), and for a colliding
+    source path an unblocking move (``unblock``); the moves that read the map need
+    ``intervals`` and ``problem``. Results are clipped to the bounds. ``origin`` is the row
+    each came from.
     """
     X = np.atleast_2d(np.asarray(X, dtype=float))
     n_a, m = X.shape
@@ -217,20 +217,22 @@ def clipped_turns(X: np.ndarray, problem, random_state: np.random.Generator) -> 
 
 
 def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
-                 random_state: np.random.Generator, steps: int = 160, margin: float = 0.1,
-                 tube: tuple[float, float] = (0.005, 0.3), step: float = 0.02,
-                 power: float = 16.0) -> np.ndarray:
+                 random_state: np.random.Generator, steps: int = 80, margin: float = 0.1,
+                 tube: tuple[float, float] = (0.005, 0.3), step: float = 0.04,
+                 decay: float = 0.94, power: int = 16) -> np.ndarray:
     """Each path (n, m) after a random number (1..``steps``) of descent steps on its
-    largest turn (the start heading's included), each waypoint kept in a box: the free
+    largest turn (the start heading's included; the result is the descent's smoothest
+    point, never rougher than the path), each waypoint kept in a box: the free
     interval of its line it stands in, shrunk by a random margin (up to ``margin`` of the
     lines' extent, at most 45 % of the interval's width), and a random tube (``tube``, as
     shares of that extent, log-uniform) around where it was.
 
     A move for the smoothness objective. The smoothest path of a route class has several
     turns equal to the largest (a minimax optimum), which no move of one waypoint or one
-    turn reaches: each step moves all waypoints along the gradient of the ``power``-norm of
-    the turns, a smooth stand-in for their maximum, so the sharpest turns even out together
-    (step i is ``step`` * 0.97^i of the lines' extent). The box keeps the path on its side
+    turn reaches: each step moves all waypoints along the gradient of the ``power``-norm
+    (a whole number) of the turns, a smooth stand-in for their maximum, so the sharpest
+    turns even out together; a waypoint held by its box lets the others move on. Step i
+    is ``step`` * ``decay``^i of the lines' extent. The box keeps the path on its side
     of every obstacle it passes; the random margin and number of steps give paths from
     slightly to fully evened, from far from the obstacles to pressed against them."""
     Y = np.atleast_2d(np.asarray(X, dtype=float))
@@ -243,14 +245,14 @@ def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
     idx = _interval_index(Y, P.lo, P.hi, P.start)
     return _evened_turns(Y, idx, P.lo, P.hi, P.start, np.asarray(problem.xl, dtype=float),
                          np.asarray(problem.xu, dtype=float), np.diff(problem.all_x),
-                         shrink, width, k, step * span, power - 1.0)
+                         shrink, width, k, step * span, decay, int(power) - 1)
 
 
 @cached_njit(nogil=True)
-def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step,
+def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step, decay,
                   power):  # pragma: no cover - compiled
     """The descent of :func:`evened_turns`: ``k[r]`` normalised gradient steps of length
-    ``step`` * 0.97^i on sum |turn / largest|^(power + 1), projected on each waypoint's box
+    ``step`` * ``decay``^i on sum |turn / largest|^(power + 1), projected on each waypoint's box
     (``power`` is the exponent of the gradient's weights)."""
     n, m = Y.shape
     out = Y.copy()
@@ -273,7 +275,8 @@ def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step,
             L[d] = min(max(a, v - tube[r]), v)
             H[d] = max(min(b, v + tube[r]), v)
             y[d + 1] = v
-        for it in range(k[r]):
+        best = np.inf
+        for it in range(k[r] + 1):
             for s in range(m + 1):
                 th[s] = np.arctan2(y[s + 1] - y[s], dx[s])
             big = 1e-12
@@ -281,9 +284,21 @@ def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step,
                 tau = th[s] - (th[s - 1] if s > 0 else 0.0)
                 w[s] = tau
                 big = max(big, abs(tau))
-            for s in range(m + 1):
+            if big < best:  # the smoothest point of the descent so far is the result
+                best = big
+                for d in range(m):
+                    out[r, d] = y[d + 1]
+            if it == k[r]:
+                break
+            for s in range(m + 1):  # |u|^power sign(u), power a whole number
                 u = w[s] / big
-                w[s] = u ** power if u >= 0 else -((-u) ** power)
+                a, v, e = abs(u), 1.0, power
+                while e > 0:
+                    if e & 1:
+                        v *= a
+                    a *= a
+                    e >>= 1
+                w[s] = v if u >= 0 else -v
             for s in range(m + 1):  # d/d(heading s), then d/d(rise of segment s)
                 gth = w[s] - (w[s + 1] if s < m else 0.0)
                 e = y[s + 1] - y[s]
@@ -296,11 +311,9 @@ def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step,
                 norm += g[d] * g[d]
             if norm <= 0.0:
                 break
-            h = step * 0.97 ** it / np.sqrt(norm)
+            h = step * decay ** it / np.sqrt(norm)
             for d in range(m):
                 y[d + 1] = min(max(y[d + 1] - h * g[d], L[d]), H[d])
-        for d in range(m):
-            out[r, d] = y[d + 1]
     return out
 
 
