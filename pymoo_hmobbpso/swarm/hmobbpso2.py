@@ -5,8 +5,9 @@ published; this is the method the package recommends. What it changes, each part
 because an ablation at equal evaluations showed it helps (``docs/algorithms.md``,
 ``benchmarks/ablation.py``):
 
-- a feasible archive of 100 members (the paper: 10), so the reported front is as large
-  as the front users want;
+- a feasible archive of 200 members (the paper: 10), so the reported front is as large
+  as the front users want (and, with the path moves below, an HV ratio the archive of
+  100 capped);
 - a bare-bones update whose spread does not collapse: polynomial mutation ("turbulence")
   of each coordinate with probability ``mutation_rate``;
 - good coordinates passed on: a coordinate not drawn from the
@@ -18,14 +19,15 @@ because an ablation at equal evaluations showed it helps (``docs/algorithms.md``
 - leaders by the paper's crowding tournament: with leader coordinates copied, uniform
   leaders pull the swarm to the archive's dense parts and leave gaps (MW3, and the
   cluttered map);
-- for :class:`~pymoo_hmobbpso.PathPlanning`, path-aware local moves of feasible paths
-  (shortcuts, string pulling, moves toward a fitted smooth curve, turns clipped to a
-  share of the sharpest, moves toward the
-  centres of the lines' free intervals, the segment nearest to an obstacle moved away from it,
-  :mod:`pymoo_hmobbpso.swarm.pathmoves`), part of them from the shortest path of each
-  route class (:mod:`pymoo_hmobbpso.swarm.pathclasses`), and, for paths that still
-  collide, one end of a colliding segment moved into a free interval; nothing on other
-  problems;
+- for :class:`~pymoo_hmobbpso.PathPlanning`, 4 N path-aware local moves of feasible paths
+  per generation (shortcuts, string pulling, moves toward a fitted smooth curve, turns
+  clipped to a share of the sharpest, the sharpest turns evened out by a minimax descent
+  inside the free intervals, moves toward the centres of the lines' free intervals, the
+  segment nearest to an obstacle moved away from it, :mod:`pymoo_hmobbpso.swarm.pathmoves`),
+  part of them from the shortest path of each route class
+  (:mod:`pymoo_hmobbpso.swarm.pathclasses`), and, for paths that still collide, one end of
+  a colliding segment moved into a free interval; an initial sampling of 20 N smooth random
+  paths with their waypoints moved off the obstacles; nothing of this on other problems;
 - optional: the DE repair (``repair="paper"`` the paper's, ``"greedy"`` one that keeps a
   mutant only if its constraint degree falls) and restarts of stagnating particles; both
   off by default (see the ablation).
@@ -201,7 +203,7 @@ class HMOBBPSO2(Algorithm):
     pop_size
         Particles N (default 50).
     archive_size
-        Capacity of the feasible archive, the reported front (default 100).
+        Capacity of the feasible archive, the reported front (default 200).
     infeasible_archive_size
         Capacity of the infeasible archive that leads the swarm while nothing feasible is
         known (default 10, the paper's).
@@ -221,7 +223,7 @@ class HMOBBPSO2(Algorithm):
     mutation_eta
         Distribution index of the polynomial mutation (default 20).
     init_samples
-        Solutions sampled for the initial swarm, as a multiple of ``pop_size`` (default 10):
+        Solutions sampled for the initial swarm, as a multiple of ``pop_size`` (default 20):
         N from ``sampling`` (so planner seeding gives the same seeds as to any other
         algorithm of swarm size N), the rest from ``PathSampling`` (or ``sampling`` itself
         when it is not the planner's). All are evaluated and offered to the archives, and
@@ -291,8 +293,9 @@ class HMOBBPSO2(Algorithm):
         the box) when its personal best has not changed for
         this many generations; None (default) never.
     sampling
-        ``"paths"`` (default: :class:`~pymoo_hmobbpso.swarm.pathmoves.PathSampling`, smooth
-        random paths on a ``PathPlanning``, uniform on other problems), ``"random"``
+        ``"paths"`` (default: :class:`~pymoo_hmobbpso.swarm.pathmoves.PathSampling` with
+        ``snap=1.0``, smooth random paths whose waypoints on an obstacle are moved beside
+        it, on a ``PathPlanning``; uniform on other problems), ``"random"``
         (uniform in the box), ``"planner"`` (for ``PathPlanning``: part of the swarm seeded
         with the exact planners' paths) or a pymoo ``Sampling``.
     """
@@ -300,14 +303,14 @@ class HMOBBPSO2(Algorithm):
     def __init__(
         self,
         pop_size: int = 50,
-        archive_size: int = 100,
+        archive_size: int = 200,
         infeasible_archive_size: int = 10,
         leader: str = "crowding",
         p_gauss: float = 0.2,
         p_leader: float = 0.3,
         mutation_rate: float | None = None,
         mutation_eta: float = 20.0,
-        init_samples: float = 10.0,
+        init_samples: float = 20.0,
         local_moves: int | float = 4.0,
         local_source: str = "archive",
         splice: float = 0.0,
@@ -364,7 +367,7 @@ class HMOBBPSO2(Algorithm):
         self.F = check_float(F, "F (the DE scale factor)", 0.0, 2.0, low_open=True)
         self.stagnation = None if stagnation is None else check_int(stagnation, "stagnation", 1)
         if sampling is None or (isinstance(sampling, str) and sampling == "paths"):
-            sampling = PathSampling()
+            sampling = PathSampling(snap=1.0)
         elif isinstance(sampling, str) and sampling == "random":
             sampling = FloatRandomSampling()
         elif isinstance(sampling, str):
@@ -462,7 +465,7 @@ class HMOBBPSO2(Algorithm):
         X = self._sample(self.sampling, self.pop_size)
         if n_init > self.pop_size:  # the extra samples: planner seeds only in the swarm's N
             planners = sys.modules.get("pymoo_hmobbpso.planners")
-            extra = PathSampling() if planners is not None and isinstance(
+            extra = PathSampling(snap=1.0) if planners is not None and isinstance(
                 self.sampling, planners.PlannerSampling) else self.sampling
             X = np.vstack([X, self._sample(extra, n_init - self.pop_size)])
         X = np.clip(X, self.xl, self.xu)
