@@ -223,7 +223,9 @@ class HMOBBPSO2(Algorithm):
     mutation_eta
         Distribution index of the polynomial mutation (default 20).
     init_samples
-        Solutions sampled for the initial swarm, as a multiple of ``pop_size`` (default 20):
+        Solutions sampled for the initial swarm, as a multiple of ``pop_size`` (default
+        None: 20 on a ``PathPlanning``, 10 on other problems, where 20 is worse on MW3 and
+        MW12):
         N from ``sampling`` (so planner seeding gives the same seeds as to any other
         algorithm of swarm size N), the rest from ``PathSampling`` (or ``sampling`` itself
         when it is not the planner's). All are evaluated and offered to the archives, and
@@ -310,7 +312,7 @@ class HMOBBPSO2(Algorithm):
         p_leader: float = 0.3,
         mutation_rate: float | None = None,
         mutation_eta: float = 20.0,
-        init_samples: float = 20.0,
+        init_samples: float | None = None,
         local_moves: int | float = 4.0,
         local_source: str = "archive",
         splice: float = 0.0,
@@ -349,7 +351,8 @@ class HMOBBPSO2(Algorithm):
         else:
             self.local_moves = check_int(
                 local_moves, "local_moves (a count, or a float: a share of pop_size)", 0)
-        self.init_samples = check_float(init_samples, "init_samples", 1.0)
+        self.init_samples = None if init_samples is None else check_float(
+            init_samples, "init_samples", 1.0)
         self.local_source = check_choice(local_source, "local_source", SOURCES)
         self.splice = check_probability(splice, "splice")
         self.detour = check_probability(detour, "detour")
@@ -446,7 +449,10 @@ class HMOBBPSO2(Algorithm):
             self._n_local = int(round(self.local_moves * self.pop_size))
         else:
             self._n_local = self.local_moves
-        self._n_init = int(round(self.init_samples * self.pop_size))
+        init = self.init_samples
+        if init is None:  # more samples where the path moves make each one count more
+            init = 20.0 if self._paths else 10.0
+        self._n_init = int(round(init * self.pop_size))
         if not self._paths:
             self._n_local = 0
         self._dims = (n_var, problem.n_obj, problem.n_ieq_constr, problem.n_eq_constr)
