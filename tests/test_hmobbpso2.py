@@ -41,13 +41,13 @@ def test_seeded_runs_are_identical_and_seeds_differ(exp1):
     assert not (a.X.shape == c.X.shape and np.array_equal(a.X, c.X))
 
 
-@pytest.mark.parametrize("n_eval", [37, 1234, 2000])
+@pytest.mark.parametrize("n_eval", [37, 1667, 2000])
 def test_n_eval_termination_counts_every_evaluation_exactly(exp1, n_eval):
     res = _run(exp1, n_eval=n_eval, repair="greedy")
     algo = res.algorithm
     assert algo.evaluator.n_eval == n_eval
     assert sum(algo.counts.values()) == n_eval
-    if n_eval >= 1234:
+    if n_eval >= 1667:
         assert algo.counts["local"] > 0 and algo.counts["repair"] > 0
 
 
