@@ -42,10 +42,14 @@ from pymoo_hmobbpso.swarm.pathmoves import PathSampling  # noqa: E402
 #: row name -> (label, HMOBBPSO2 keyword arguments, or None for the paper's class)
 #: the bare-bones update of the paper (eq. 13), which HMOBBPSO2 used before the leader rows
 EQ13 = dict(p_gauss=0.5, p_leader=0.0)
+#: HMOBBPSO2's defaults before the evened turns: no evened turns, 0.4 N path moves, an
+#: archive of 100, 10 N initial samples not snapped off the obstacles (the older rows)
+CLIP = dict(even_moves=0.0, local_moves=0.4, archive_size=100, init_samples=10.0,
+            sampling=PathSampling())
 #: HMOBBPSO2 before the route mechanisms and the leader rows: what the older rows start from
-PREV = dict(local_moves=0.2, smooth_moves=0.0, clear_moves=0.0, away_moves=0.0,
-            unblock_moves=0.0, fit_moves=0.0, clip_moves=0.0, class_moves=0.0,
-            sparse_moves=False, leader="uniform", **EQ13)
+PREV = {**CLIP, **dict(local_moves=0.2, smooth_moves=0.0, clear_moves=0.0, away_moves=0.0,
+                       unblock_moves=0.0, fit_moves=0.0, clip_moves=0.0, class_moves=0.0,
+                       sparse_moves=False, leader="uniform", **EQ13)}
 PAPER = dict(PREV, archive_size=10, leader="crowding", mutation_rate=0.0, local_moves=0,
              repair="paper", sampling="random", init_samples=1.0)
 CORE = dict(PREV, sampling="random", init_samples=1.0)
@@ -53,7 +57,7 @@ ROUTE = dict(smooth_moves=0.2, clear_moves=0.2, local_moves=0.4, class_moves=0.3
 #: the leader rows' update: leader coordinates copied (0.3), Gaussian drawn less often
 LEAD = dict(p_leader=0.3, p_gauss=0.2)
 #: the smoothness move before the fitted-curve moves: easing the sharpest turn
-EASE = dict(smooth_moves=0.2, fit_moves=0.0, clip_moves=0.0)
+EASE = dict(CLIP, smooth_moves=0.2, fit_moves=0.0, clip_moves=0.0)
 ROWS: dict[str, tuple[str, dict | None]] = {
     "paper": ("HMOBBPSO (paper, rand/1)", None),
     "norepair": ("HMOBBPSO, no DE repair", {"variant": None}),
@@ -130,9 +134,15 @@ ROWS: dict[str, tuple[str, dict | None]] = {
              {**EASE, "unblock_moves": 0.0}),
     "unblock": ("+ colliding segments unblocked (0.9 of moves while infeasible)", dict(EASE)),
     "fit": ("moves toward a fitted smooth curve instead of easing the sharpest turn",
-            {"clip_moves": 0.0}),
-    "hmobbpso2": ("+ turns clipped to a share of the sharpest (0.2 of moves) (= HMOBBPSO2)",
-                  {}),
+            {**CLIP, "clip_moves": 0.0}),
+    "clip": ("+ turns clipped to a share of the sharpest (0.2 of moves)", dict(CLIP)),
+    # the evened turns and what they made worth it, one at a time from "clip"
+    "even": ("+ sharpest turns evened out inside the free intervals (0.4 of moves)",
+             {**CLIP, "even_moves": 0.4}),
+    "moves4n": ("+ 4 N path moves (was 0.4 N)", {**CLIP, "even_moves": 0.4, "local_moves": 4.0}),
+    "a200": ("+ archive of 200 (was 100)", {**CLIP, "even_moves": 0.4, "local_moves": 4.0,
+                                            "archive_size": 200}),
+    "hmobbpso2": ("+ 20 N initial samples, snapped off the obstacles (= HMOBBPSO2)", {}),
     # tried and dropped
     "awayonly": ("bottleneck moves instead of moves toward interval centres",
                  {**EASE, "clear_moves": 0.0, "unblock_moves": 0.0}),
@@ -141,12 +151,12 @@ ROWS: dict[str, tuple[str, dict | None]] = {
     "unblock10": ("colliding segments unblocked in every move while infeasible",
                   {**EASE, "unblock_moves": 1.0}),
     "fit2": ("+ moves toward a smooth curve fitted to the path (0.2 of moves)",
-             {"fit_moves": 0.2, "smooth_moves": 0.2, "clip_moves": 0.0}),
-    "clip3": ("turns clipped in 0.3 of moves", {"clip_moves": 0.3}),
+             {**CLIP, "fit_moves": 0.2, "smooth_moves": 0.2, "clip_moves": 0.0}),
+    "clip3": ("turns clipped in 0.3 of moves", {**CLIP, "clip_moves": 0.3}),
 }
 DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep0", "paths",
                 "nrep", "smoothclear", "sc4", "sc4cls", "cand", "candlead", "crowd2",
-                "away", "unblock", "fit", "hmobbpso2")
+                "away", "unblock", "fit", "clip", "even", "moves4n", "a200", "hmobbpso2")
 #: the design slaloms of the unblocking moves (benchmarks/mapgen.py, never held out)
 SLALOMS = ["slalom-101"] + [f"slalom-{s}" for s in range(104, 113)]
 #: the update's rows, from HMOBBPSO2 before issue 12 (maps and MW problems)

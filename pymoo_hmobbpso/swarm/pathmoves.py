@@ -248,6 +248,7 @@ def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
                          shrink, width, k, step * span, decay, int(power) - 1)
 
 
+# long: one compiled pass per path (its box, the descent, the smoothest point), kept whole
 @cached_njit(nogil=True)
 def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step, decay,
                   power):  # pragma: no cover - compiled
