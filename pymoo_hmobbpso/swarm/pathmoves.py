@@ -31,7 +31,7 @@ from pymoo_hmobbpso.compiled import cached_njit
 __all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_paths",
            "free_intervals", "snap_to_free", "detours", "blends", "interval_index",
            "ease_sharpest_turn", "toward_centres", "away_from_obstacles", "unblocked",
-           "toward_smooth_curve", "clipped_turns",
+           "toward_smooth_curve", "clipped_turns", "evened_turns",
            "FreeIntervals", "PathSampling"]
 
 
