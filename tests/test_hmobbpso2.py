@@ -167,6 +167,15 @@ def test_bad_arguments_give_clear_errors(kwargs, match):
         HMOBBPSO2(**kwargs)
 
 
+def test_the_archive_is_larger_by_default_when_the_planners_seed_the_swarm():
+    from pymoo_hmobbpso.planners import PlannerSampling
+
+    assert HMOBBPSO2().archive_size == 200
+    assert HMOBBPSO2(sampling="planner").archive_size == 400
+    assert HMOBBPSO2(sampling=PlannerSampling()).archive_size == 400
+    assert HMOBBPSO2(sampling="planner", archive_size=50).archive_size == 50
+
+
 def test_unbounded_problem_is_refused():
     class Free(Problem):
         def __init__(self):

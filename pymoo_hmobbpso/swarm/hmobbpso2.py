@@ -5,9 +5,9 @@ published; this is the method the package recommends. What it changes, each part
 because an ablation at equal evaluations showed it helps (``docs/algorithms.md``,
 ``benchmarks/ablation.py``):
 
-- a feasible archive of 200 members (the paper: 10), so the reported front is as large
-  as the front users want (and, with the path moves below, an HV ratio the archive of
-  100 capped);
+- a feasible archive of 200 members (the paper: 10; 400 when seeded by the planners), so
+  the reported front is as large as the front users want (and, with the path moves below,
+  an HV ratio the archive of 100 capped);
 - a bare-bones update whose spread does not collapse: polynomial mutation ("turbulence")
   of each coordinate with probability ``mutation_rate``;
 - good coordinates passed on: a coordinate not drawn from the
@@ -203,7 +203,8 @@ class HMOBBPSO2(Algorithm):
     pop_size
         Particles N (default 50).
     archive_size
-        Capacity of the feasible archive, the reported front (default 200).
+        Capacity of the feasible archive, the reported front (default None: 400 with the
+        planners' seeding, ``sampling="planner"``, else 200).
     infeasible_archive_size
         Capacity of the infeasible archive that leads the swarm while nothing feasible is
         known (default 10, the paper's).
@@ -305,7 +306,7 @@ class HMOBBPSO2(Algorithm):
     def __init__(
         self,
         pop_size: int = 50,
-        archive_size: int = 200,
+        archive_size: int | None = None,
         infeasible_archive_size: int = 10,
         leader: str = "crowding",
         p_gauss: float = 0.2,
@@ -336,7 +337,8 @@ class HMOBBPSO2(Algorithm):
     ) -> None:
         super().__init__(output=SwarmOutput() if output is None else output, **kwargs)
         self.pop_size = check_int(pop_size, "pop_size", 1)
-        self.archive_size = check_int(archive_size, "archive_size", 1)
+        self.archive_size = None if archive_size is None else check_int(
+            archive_size, "archive_size", 1)
         self.infeasible_archive_size = check_int(
             infeasible_archive_size, "infeasible_archive_size", 1)
         self.leader = check_choice(leader, "leader", LEADERS)
@@ -384,6 +386,10 @@ class HMOBBPSO2(Algorithm):
             raise HMOBBPSOError(
                 f"sampling must be 'random', 'planner' or a pymoo Sampling, got {sampling!r}")
         self.sampling = sampling
+        if self.archive_size is None:  # seeded runs converge further: room for more paths
+            planners = sys.modules.get("pymoo_hmobbpso.planners")
+            seeded = planners is not None and isinstance(sampling, planners.PlannerSampling)
+            self.archive_size = 400 if seeded else 200
         self.leaders: np.ndarray | None = None
         self.n_local = self.n_repaired = 0
         #: evaluations by kind over the run: swarm updates, local moves, repairs
