@@ -176,6 +176,18 @@ def test_the_archive_is_larger_by_default_when_the_planners_seed_the_swarm():
     assert HMOBBPSO2(sampling="planner", archive_size=50).archive_size == 50
 
 
+def test_initial_samples_and_free_intervals_follow_the_problem(exp1):
+    from pymoo.problems import get_problem
+
+    on_map = minimize(exp1, HMOBBPSO2(pop_size=10, even_moves=0.4, clear_moves=0.0,
+                                      away_moves=0.0, unblock_moves=0.0, class_moves=0.0),
+                      ("n_eval", 300), seed=1).algorithm
+    assert on_map._n_init == 200 and on_map._free is not None  # the evened turns read them
+    plain = minimize(get_problem("zdt1"), HMOBBPSO2(pop_size=10), ("n_eval", 300),
+                     seed=1).algorithm
+    assert plain._n_init == 100 and plain._free is None
+
+
 def test_unbounded_problem_is_refused():
     class Free(Problem):
         def __init__(self):

@@ -226,19 +226,46 @@ def test_evened_turns_reach_the_minimax_turn_inside_the_free_intervals(clut):
     assert np.array_equal(classes_of(E, iv), classes_of(X, iv))
     s0, s1 = clut.smoothness(X), clut.smoothness(E)
     assert np.all(s1 <= s0 + 1e-9) and np.mean(s1 < 0.95 * s0) > 0.5
-    # with no margin, a wide tube and all steps: mostly the largest turn of the best path
-    # in the same boxes, as SLSQP finds it (the descent is local: the turns are not convex)
-    full = evened_turns(X[:10], clut, iv, rng, margin=1e-12, tube=(1.0, 1.0 + 1e-9),
-                        steps=500)
+
+
+def test_the_evened_turns_descent_reaches_slsqps_minimax_turn_in_the_same_boxes(clut):
+    """The compiled descent itself, every path given all its steps, no margin, no tube and
+    a slow decay: the largest turn of the best path in each path's boxes (its free
+    intervals), against SLSQP on the epigraph; never below it, and nearly always at it."""
+    from pymoo_hmobbpso.swarm.pathmoves import _evened_turns, _interval_index, _packed
+
+    rng = np.random.default_rng(12)
+    iv = free_intervals(clut)
+    X = random_paths(clut, 1000, rng)
+    X = X[np.all(classes_of(X, iv) >= 0, axis=1)][:30]
+    P = _packed(iv)
+    n, span = len(X), float(np.max(clut.xu - clut.xl))
+    full = _evened_turns(X, _interval_index(X, P.lo, P.hi, P.start), P.lo, P.hi, P.start,
+                         np.asarray(clut.xl, dtype=float), np.asarray(clut.xu, dtype=float),
+                         np.diff(clut.all_x), np.zeros(n), np.full(n, span),
+                         np.full(n, 2000), 0.02 * span, 0.998, 15)
     close = 0
-    for y0, y1, key in zip(X[:10], full, classes_of(X[:10], iv), strict=True):
+    for y0, y1, key in zip(X, full, classes_of(X, iv), strict=True):
         L = np.array([iv[j][k, 0] for j, k in enumerate(key)])
         H = np.array([iv[j][k, 1] for j, k in enumerate(key)])
         best = _minimax_turn(clut, y0, L, H)
         got = float(clut.smoothness(y1[None])[0])
         assert got >= best - 1e-6
         close += got <= 1.03 * best + 0.05
-    assert close >= 7
+    assert close >= 27
+
+
+def test_path_moves_even_every_candidate_when_asked(clut):
+    rng = np.random.default_rng(14)
+    iv = free_intervals(clut)
+    X = random_paths(clut, 400, rng)
+    X = X[np.all(classes_of(X, iv) >= 0, axis=1)][:30]
+    L, origin = path_moves(X, 0, clut.xl, clut.xu, rng, intervals=iv, problem=clut,
+                           origin=np.arange(len(X)), even=1.0)
+    assert np.array_equal(origin, np.arange(len(X)))
+    assert np.array_equal(classes_of(L, iv), classes_of(X, iv))
+    s0, s1 = clut.smoothness(X), clut.smoothness(L)
+    assert np.all(s1 <= s0 + 1e-9) and np.mean(s1 < 0.95 * s0) > 0.5
 
 
 def test_evened_turns_keep_a_straight_path_and_stay_in_the_bounds(clut):

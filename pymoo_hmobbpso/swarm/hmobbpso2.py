@@ -204,7 +204,8 @@ class HMOBBPSO2(Algorithm):
         Particles N (default 50).
     archive_size
         Capacity of the feasible archive, the reported front (default None: 400 with the
-        planners' seeding, ``sampling="planner"``, else 200).
+        planners' seeding, ``sampling="planner"`` or a ``PlannerSampling``, else 200; decided
+        from the ``sampling`` given here, so a sampling assigned later keeps the size).
     infeasible_archive_size
         Capacity of the infeasible archive that leads the swarm while nothing feasible is
         known (default 10, the paper's).
@@ -225,8 +226,8 @@ class HMOBBPSO2(Algorithm):
         Distribution index of the polynomial mutation (default 20).
     init_samples
         Solutions sampled for the initial swarm, as a multiple of ``pop_size`` (default
-        None: 20 on a ``PathPlanning``, 10 on other problems, where 20 is worse on MW3 and
-        MW12):
+        None: 20 where the path moves act, on a ``PathPlanning``; 10 on other problems,
+        where 20 is worse on MW3 and MW12, and on ``plan()``'s route-frame problem):
         N from ``sampling`` (so planner seeding gives the same seeds as to any other
         algorithm of swarm size N), the rest from ``PathSampling`` (or ``sampling`` itself
         when it is not the planner's). All are evaluated and offered to the archives, and
