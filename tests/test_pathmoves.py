@@ -255,6 +255,16 @@ def test_the_evened_turns_descent_reaches_slsqps_minimax_turn_in_the_same_boxes(
     assert close >= 27
 
 
+def test_evened_turns_refuse_a_norm_that_is_no_stand_in_for_the_largest_turn(clut):
+    from pymoo_hmobbpso.errors import HMOBBPSOError
+
+    iv = free_intervals(clut)
+    with pytest.raises(HMOBBPSOError, match="power .* must be an integer >= 2"):
+        evened_turns(np.zeros((2, clut.n_lines)), clut, iv, np.random.default_rng(0), power=1)
+    with pytest.raises(HMOBBPSOError, match="steps must be an integer >= 1"):
+        evened_turns(np.zeros((2, clut.n_lines)), clut, iv, np.random.default_rng(0), steps=0)
+
+
 def test_path_moves_even_every_candidate_when_asked(clut):
     rng = np.random.default_rng(14)
     iv = free_intervals(clut)

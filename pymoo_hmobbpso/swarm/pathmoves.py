@@ -26,6 +26,7 @@ from functools import lru_cache
 import numpy as np
 from pymoo.core.sampling import Sampling
 
+from pymoo_hmobbpso.checks import check_int
 from pymoo_hmobbpso.compiled import cached_njit
 
 __all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_paths",
@@ -232,9 +233,12 @@ def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
     turn reaches: each step moves all waypoints along the gradient of the ``power``-norm
     (a whole number) of the turns, a smooth stand-in for their maximum, so the sharpest
     turns even out together; a waypoint held by its box lets the others move on. Step i
-    is ``step`` * ``decay``^i of the lines' extent. The box keeps the path on its side
-    of every obstacle it passes; the random margin and number of steps give paths from
-    slightly to fully evened, from far from the obstacles to pressed against them."""
+    is ``step`` * ``decay``^i of the lines' extent. The box keeps each waypoint that stands
+    in a free interval on its side of every obstacle on its line (one on an obstacle is
+    held by the tube and the bounds only); the random margin and number of steps give paths
+    from slightly to fully evened, from far from the obstacles to pressed against them."""
+    steps = check_int(steps, "steps", 1)
+    power = check_int(power, "power (of the norm of the turns)", 2)
     Y = np.atleast_2d(np.asarray(X, dtype=float))
     n, m = Y.shape
     span = float(np.max(np.asarray(problem.xu) - np.asarray(problem.xl)))
@@ -245,7 +249,7 @@ def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
     idx = _interval_index(Y, P.lo, P.hi, P.start)
     return _evened_turns(Y, idx, P.lo, P.hi, P.start, np.asarray(problem.xl, dtype=float),
                          np.asarray(problem.xu, dtype=float), np.diff(problem.all_x),
-                         shrink, width, k, step * span, decay, int(power) - 1)
+                         shrink, width, k, step * span, decay, power - 1)
 
 
 # long: one compiled pass per path (its box, the descent, the smoothest point), kept whole
