@@ -215,7 +215,7 @@ def _minimax_turn(problem, y0, L, H):
     return np.degrees(res.x[0])
 
 
-def test_evened_turns_reach_the_minimax_turn_inside_the_free_intervals(clut):
+def test_evened_turns_keep_their_free_intervals_and_never_roughen(clut):
     rng = np.random.default_rng(12)
     iv = free_intervals(clut)
     X = random_paths(clut, 400, rng)

@@ -173,6 +173,19 @@ def _polynomial_mutation(X, xl, xu, rate, eta, rng):
     return X
 
 
+def _paths() -> PathSampling:
+    """The default sampling on a ``PathPlanning``: smooth random paths, snapped off the
+    obstacles (also the extra initial samples beside the planners' seeds)."""
+    return PathSampling(snap=1.0)
+
+
+def _planners_seed(sampling: Sampling) -> bool:
+    """Whether ``sampling`` is the planners' (``PlannerSampling``); the planners are not
+    imported for it (a PlannerSampling exists only once they are)."""
+    planners = sys.modules.get("pymoo_hmobbpso.planners")
+    return planners is not None and isinstance(sampling, planners.PlannerSampling)
+
+
 def _plain_vectorised(problem: Any) -> bool:
     """Whether ``problem.evaluate(X)`` is pymoo's plain path: ``_evaluate(X, out)`` and a
     reshape (no elementwise runner, callback, NaN replacement or overridden step)."""
@@ -348,12 +361,11 @@ class HMOBBPSO2(Algorithm):
         self.mutation_rate = None if mutation_rate is None else check_probability(
             mutation_rate, "mutation_rate")
         self.mutation_eta = check_float(mutation_eta, "mutation_eta", 0.0, low_open=True)
+        what = "local_moves (a count, or a float: a share of pop_size)"
         if isinstance(local_moves, float):
-            self.local_moves: int | float = check_float(
-                local_moves, "local_moves (a count, or a float: a share of pop_size)", 0.0)
+            self.local_moves: int | float = check_float(local_moves, what, 0.0)
         else:
-            self.local_moves = check_int(
-                local_moves, "local_moves (a count, or a float: a share of pop_size)", 0)
+            self.local_moves = check_int(local_moves, what, 0)
         self.init_samples = None if init_samples is None else check_float(
             init_samples, "init_samples", 1.0)
         self.local_source = check_choice(local_source, "local_source", SOURCES)
@@ -373,7 +385,7 @@ class HMOBBPSO2(Algorithm):
         self.F = check_float(F, "F (the DE scale factor)", 0.0, 2.0, low_open=True)
         self.stagnation = None if stagnation is None else check_int(stagnation, "stagnation", 1)
         if sampling is None or (isinstance(sampling, str) and sampling == "paths"):
-            sampling = PathSampling(snap=1.0)
+            sampling = _paths()
         elif isinstance(sampling, str) and sampling == "random":
             sampling = FloatRandomSampling()
         elif isinstance(sampling, str):
@@ -388,9 +400,7 @@ class HMOBBPSO2(Algorithm):
                 f"sampling must be 'random', 'planner' or a pymoo Sampling, got {sampling!r}")
         self.sampling = sampling
         if self.archive_size is None:  # seeded runs converge further: room for more paths
-            planners = sys.modules.get("pymoo_hmobbpso.planners")
-            seeded = planners is not None and isinstance(sampling, planners.PlannerSampling)
-            self.archive_size = 400 if seeded else 200
+            self.archive_size = 400 if _planners_seed(sampling) else 200
         self.leaders: np.ndarray | None = None
         self.n_local = self.n_repaired = 0
         #: evaluations by kind over the run: swarm updates, local moves, repairs
@@ -477,9 +487,7 @@ class HMOBBPSO2(Algorithm):
         n_init = max(self.pop_size, self._n_init)
         X = self._sample(self.sampling, self.pop_size)
         if n_init > self.pop_size:  # the extra samples: planner seeds only in the swarm's N
-            planners = sys.modules.get("pymoo_hmobbpso.planners")
-            extra = PathSampling(snap=1.0) if planners is not None and isinstance(
-                self.sampling, planners.PlannerSampling) else self.sampling
+            extra = _paths() if _planners_seed(self.sampling) else self.sampling
             X = np.vstack([X, self._sample(extra, n_init - self.pop_size)])
         X = np.clip(X, self.xl, self.xu)
         swarm = self._evaluate(X, "swarm")

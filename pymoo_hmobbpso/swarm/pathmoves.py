@@ -297,17 +297,17 @@ def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step, deca
                 break
             for s in range(m + 1):  # |u|^power sign(u), power a whole number
                 u = w[s] / big
-                a, v, e = abs(u), 1.0, power
-                while e > 0:
-                    if e & 1:
-                        v *= a
-                    a *= a
-                    e >>= 1
-                w[s] = v if u >= 0 else -v
+                base, acc, bits = abs(u), 1.0, power
+                while bits > 0:
+                    if bits & 1:
+                        acc *= base
+                    base *= base
+                    bits >>= 1
+                w[s] = acc if u >= 0 else -acc
             for s in range(m + 1):  # d/d(heading s), then d/d(rise of segment s)
                 gth = w[s] - (w[s + 1] if s < m else 0.0)
-                e = y[s + 1] - y[s]
-                gdy[s] = gth * dx[s] / (dx[s] * dx[s] + e * e)
+                rise = y[s + 1] - y[s]
+                gdy[s] = gth * dx[s] / (dx[s] * dx[s] + rise * rise)
             norm = 0.0
             for d in range(m):
                 g[d] = gdy[d] - gdy[d + 1]
