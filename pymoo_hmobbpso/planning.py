@@ -246,7 +246,9 @@ def _st_frame_search(scenario: Scenario, n_lines: int | str, tol: float, alpha: 
     st = PathPlanning(scenario, n_lines=m, alpha=alpha, wall_clearance=wall_clearance)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PlannerSeedingWarning)
-        front = runs.run(st, PlannerSampling(), 0)
+        # no finer lattice for the extra samples: its cost grows with the lines (9 s at
+        # 16 on paper-exp2), and this front is refined exactly afterwards
+        front = runs.run(st, PlannerSampling(fill_resolution=0), 0)
     return m, auto, front, list(st.waypoints(front.X)) if len(front) else []
 
 

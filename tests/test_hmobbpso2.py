@@ -176,6 +176,34 @@ def test_the_archive_is_larger_by_default_when_the_planners_seed_the_swarm():
     assert HMOBBPSO2(sampling="planner", archive_size=50).archive_size == 50
 
 
+def test_planner_seeded_swarm_samples_the_finer_lattice_front_beside_its_seeds(exp1):
+    from pymoo_hmobbpso.planners import PlannerSampling
+
+    def first_batch(sampling):
+        seen = []
+        problem = PathPlanning(exp1.scenario)
+        sampling.seeds(problem, 2), sampling.fill(problem, 190)  # the planners run before
+        inner = problem._evaluate
+
+        def recording(x, out, *args, **kwargs):
+            seen.append(np.array(x))
+            inner(x, out, *args, **kwargs)
+
+        problem._evaluate = recording
+        minimize(problem, HMOBBPSO2(pop_size=10, sampling=sampling), ("n_eval", 250), seed=2)
+        return seen[0], problem
+
+    X, problem = first_batch(PlannerSampling())
+    assert len(X) == 200  # 20 N: N seeds, then the fill, then smooth random paths
+    fill = PlannerSampling().fill(problem, 190)
+    assert len(fill) == 190  # paper-exp1's lattice front has more than the 190 slots
+    np.testing.assert_array_equal(X[:2], PlannerSampling().seeds(problem, 2))  # 0.2 N
+    np.testing.assert_array_equal(X[10:], fill)
+    X0, _ = first_batch(PlannerSampling(fill_resolution=0))  # the former extras: random
+    np.testing.assert_array_equal(X0[:10], X[:10])
+    assert not any(np.any(np.all(fill == x, axis=1)) for x in X0[10:])
+
+
 def test_initial_samples_and_free_intervals_follow_the_problem(exp1):
     from pymoo.problems import get_problem
 

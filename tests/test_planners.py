@@ -294,6 +294,31 @@ def test_planner_sampling_adds_lattice_front_paths_after_the_shortest_and_safest
     assert all(np.any(np.all(XL == x, axis=1)) for x in only[2:])
 
 
+def test_planner_fill_spreads_the_finer_lattice_front():
+    from pymoo_hmobbpso.indicators import hv_ratio
+    from pymoo_hmobbpso.planners.front import _lattice_front
+    from pymoo_hmobbpso.planners.sampling import _SEED_CACHE
+
+    problem = PathPlanning(Scenario.builtin("paper-exp1"))
+    XL, FL = _lattice_front(problem, 120)
+    assert len(XL) > 100
+    fill = PlannerSampling().fill(problem, 100)
+    assert fill.shape == (100, problem.n_lines) and len(np.unique(fill, axis=0)) == 100
+    assert all(np.any(np.all(XL == x, axis=1)) for x in fill)  # rows of the lattice front
+    cv, _ = problem.collisions_and_clearance(fill)
+    assert np.all(cv == 0)
+    _SEED_CACHE.clear()  # the same spread computed anew
+    np.testing.assert_array_equal(PlannerSampling().fill(problem, 100), fill)
+    # spread over the front: more of its hypervolume than the lattice's first 100 rows
+    R = problem.pareto_front()
+    F = problem.evaluate(fill, return_values_of=["F"])
+    assert hv_ratio(F, R) > hv_ratio(FL[:100], R) + 0.01
+    assert len(PlannerSampling().fill(problem, 10_000)) == len(XL)  # all when they fit
+    assert PlannerSampling(fill_resolution=0).fill(problem, 100).shape == (0, problem.n_lines)
+    with pytest.raises(ValueError, match="resolution"):
+        PlannerSampling(fill_resolution=1)
+
+
 def test_greedy_hypervolume_picks_against_box_volumes():
     from pymoo_hmobbpso.planners.sampling import _greedy_hv
 

@@ -45,12 +45,14 @@ class PlannerSampling(Sampling):
     :class:`PlannerSeedingWarning`).
 
     Works with any pymoo algorithm that takes ``sampling=`` (e.g. ``NSGA2``) and with the
-    swarms of this package (``sampling="planner"``).
+    swarms of this package (``sampling="planner"``). ``HMOBBPSO2``, which samples more
+    paths than its swarm holds, takes its extra ones from :meth:`fill`: the front of a
+    finer lattice (``fill_resolution`` points per line; 0: none, smooth random paths only).
     """
 
     def __init__(self, n_seeds: int | float = 0.2, resolution: int = DEFAULT_RESOLUTION,
                  tradeoff_resolution: int = 120, front_resolution: int = 60,
-                 front_share: float = 0.75) -> None:
+                 front_share: float = 0.75, fill_resolution: int = 120) -> None:
         super().__init__()
         if isinstance(n_seeds, bool) or not isinstance(n_seeds, (int, float, np.number)) \
                 or not np.isfinite(n_seeds) or n_seeds < 0 \
@@ -66,6 +68,8 @@ class PlannerSampling(Sampling):
                 or not 0.0 <= front_share <= 1.0:
             raise HMOBBPSOError(f"front_share must be a share in [0, 1], got {front_share!r}")
         self.front_share = float(front_share)
+        self.fill_resolution = 0 if fill_resolution == 0 else _check_resolution(
+            fill_resolution)
 
     def _count(self, n_samples: int) -> int:
         if isinstance(self.n_seeds, (float, np.floating)):
@@ -91,6 +95,31 @@ class PlannerSampling(Sampling):
                 X = np.vstack([X[:head], front, X[head:]])
                 _, idx = np.unique(X, axis=0, return_index=True)
                 X = X[np.sort(idx)][:n]
+            if len(_SEED_CACHE) > 32:
+                _SEED_CACHE.clear()
+            _SEED_CACHE[key] = X
+        return _SEED_CACHE[key].copy()
+
+    def fill(self, problem: PathModel, n: int) -> np.ndarray:
+        """Up to n paths of the front of a lattice of ``fill_resolution`` points per line
+        (unrefined, collision-free), spread over it by the archive's crowding truncation
+        when it has more: the same rows on every call. Shape (<= n, m); none when
+        ``fill_resolution`` is 0, n is 0 or no lattice path is collision-free.
+
+        More of the planners' front than the swarm's seeds can hold, for an algorithm that
+        evaluates more initial paths than its swarm has particles (``HMOBBPSO2``)."""
+        problem = _check_problem(problem)
+        if not self.fill_resolution or n <= 0:
+            return np.zeros((0, problem.n_var))
+        key = ("fill", repr(problem.scenario.to_dict()), problem.n_lines,
+               problem.wall_clearance, self.fill_resolution, n)
+        if key not in _SEED_CACHE:
+            from pymoo_hmobbpso.planners.front import _lattice_front
+            from pymoo_hmobbpso.swarm.archives import archive_offer
+
+            X, F = _lattice_front(problem, self.fill_resolution)
+            if len(X) > n:  # a fixed generator: the same spread on every call
+                X = X[archive_offer(F[:0], F, n, np.random.default_rng(0))[1]]
             if len(_SEED_CACHE) > 32:
                 _SEED_CACHE.clear()
             _SEED_CACHE[key] = X

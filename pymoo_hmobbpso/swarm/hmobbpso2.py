@@ -242,8 +242,9 @@ class HMOBBPSO2(Algorithm):
         None: 20 where the path moves act, on a ``PathPlanning``; 10 on other problems,
         where 20 is worse on MW3 and MW12, and on ``plan()``'s route-frame problem):
         N from ``sampling`` (so planner seeding gives the same seeds as to any other
-        algorithm of swarm size N), the rest from ``PathSampling`` (or ``sampling`` itself
-        when it is not the planner's). All are evaluated and offered to the archives, and
+        algorithm of swarm size N), the rest from ``sampling`` itself when it is not the
+        planner's; with the planner's, first the front of its finer lattice
+        (:meth:`PlannerSampling.fill`, up to all of the rest), then ``PathSampling``. All are evaluated and offered to the archives, and
         the best N (feasible by non-dominated rank, then the least infeasible) start the
         swarm.
     local_moves
@@ -487,8 +488,12 @@ class HMOBBPSO2(Algorithm):
         n_init = max(self.pop_size, self._n_init)
         X = self._sample(self.sampling, self.pop_size)
         if n_init > self.pop_size:  # the extra samples: planner seeds only in the swarm's N
-            extra = _paths() if _planners_seed(self.sampling) else self.sampling
-            X = np.vstack([X, self._sample(extra, n_init - self.pop_size)])
+            extra = self.sampling
+            if _planners_seed(self.sampling):  # the finer lattice's front, then random paths
+                X = np.vstack([X, self.sampling.fill(self.problem, n_init - self.pop_size)])
+                extra = _paths()
+            if n_init > len(X):
+                X = np.vstack([X, self._sample(extra, n_init - len(X))])
         X = np.clip(X, self.xl, self.xu)
         swarm = self._evaluate(X, "swarm")
         if self.class_moves and self._paths:  # the shortest path of each route class
