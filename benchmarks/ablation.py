@@ -43,9 +43,10 @@ from pymoo_hmobbpso.swarm.pathmoves import PathSampling  # noqa: E402
 #: the bare-bones update of the paper (eq. 13), which HMOBBPSO2 used before the leader rows
 EQ13 = dict(p_gauss=0.5, p_leader=0.0)
 #: HMOBBPSO2's defaults before the evened turns: no evened turns, 0.4 N path moves, an
-#: archive of 100, 10 N initial samples not snapped off the obstacles (the older rows)
+#: archive of 100 cut by crowding, 10 N initial samples not snapped off the obstacles (the
+#: older rows)
 CLIP = dict(even_moves=0.0, local_moves=0.4, archive_size=100, init_samples=10.0,
-            sampling=PathSampling())
+            sampling=PathSampling(), archive_truncation="crowding")
 #: HMOBBPSO2 before the route mechanisms and the leader rows: what the older rows start from
 PREV = {**CLIP, **dict(local_moves=0.2, smooth_moves=0.0, clear_moves=0.0, away_moves=0.0,
                        unblock_moves=0.0, fit_moves=0.0, clip_moves=0.0, class_moves=0.0,
@@ -142,7 +143,9 @@ ROWS: dict[str, tuple[str, dict | None]] = {
     "moves4n": ("+ 4 N path moves (was 0.4 N)", {**CLIP, "even_moves": 0.4, "local_moves": 4.0}),
     "a200": ("+ archive of 200 (was 100)", {**CLIP, "even_moves": 0.4, "local_moves": 4.0,
                                             "archive_size": 200}),
-    "hmobbpso2": ("+ 20 N initial samples, snapped off the obstacles (= HMOBBPSO2)", {}),
+    "snap": ("+ 20 N initial samples, snapped off the obstacles",
+             {"archive_truncation": "crowding"}),
+    "hmobbpso2": ("+ a full archive cut by hypervolume contribution (= HMOBBPSO2)", {}),
     # tried and dropped
     "awayonly": ("bottleneck moves instead of moves toward interval centres",
                  {**EASE, "clear_moves": 0.0, "unblock_moves": 0.0}),
@@ -156,7 +159,8 @@ ROWS: dict[str, tuple[str, dict | None]] = {
 }
 DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep0", "paths",
                 "nrep", "smoothclear", "sc4", "sc4cls", "cand", "candlead", "crowd2",
-                "away", "unblock", "fit", "clip", "even", "moves4n", "a200", "hmobbpso2")
+                "away", "unblock", "fit", "clip", "even", "moves4n", "a200", "snap",
+                "hmobbpso2")
 #: the design slaloms of the unblocking moves (benchmarks/mapgen.py, never held out)
 SLALOMS = ["slalom-101"] + [f"slalom-{s}" for s in range(104, 113)]
 #: the update's rows, from HMOBBPSO2 before issue 12 (maps and MW problems)

@@ -165,3 +165,64 @@ def test_archive_offer_of_covered_newcomers_changes_nothing_and_draws_nothing():
     state = rng.bit_generator.state
     assert archive_offer(old, np.array([[1.0, 1.0], [3.0, 3.0], [0.0, 2.5]]), 2, rng) is None
     assert rng.bit_generator.state == state
+
+
+def _front3(rng, n):
+    """n mutually non-dominated distinct points on a random concave 3-D front."""
+    D = rng.random((n, 3)) + 0.05
+    return D / np.linalg.norm(D, axis=1, keepdims=True)
+
+
+def _hv(F, ref_of):
+    import moocore
+
+    lo, hi = ref_of.min(axis=0), ref_of.max(axis=0)
+    return moocore.hypervolume((F - lo) / (hi - lo), ref=np.full(F.shape[1], 1.1))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_hypervolume_truncation_drops_the_least_contributor(seed):
+    from pymoo_hmobbpso.swarm.archives import archive_offer
+
+    rng = np.random.default_rng(seed)
+    old, new = _front3(rng, 12), _front3(rng, 1)
+    full = np.vstack([old, new])
+    # brute force: the hypervolume of the set without each point, in the set's normalisation
+    ends = set(np.argmin(full, axis=0).tolist())  # each objective's best stays
+    left = [-np.inf if i in ends else _hv(np.delete(full, i, axis=0), full)
+            for i in range(len(full))]
+    state = rng.bit_generator.state
+    kept, idx, cd = archive_offer(old, new, 12, rng, truncation="hypervolume")
+    assert rng.bit_generator.state == state  # no draw
+    gone = set(range(13)) - set(idx.tolist())
+    assert gone == {int(np.argmax(left))}
+    assert len(cd) == 12 and np.isinf(cd).sum() >= 3  # the survivors' crowding, extremes
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_hypervolume_truncation_keeps_more_hypervolume_than_crowding(seed):
+    from pymoo_hmobbpso.swarm.archives import archive_offer
+
+    rng = np.random.default_rng(seed)
+    old, new = _front3(rng, 40), _front3(rng, 40)
+    full = np.vstack([old, new])
+    by_hv = archive_offer(old, new, 20, rng, truncation="hypervolume")
+    by_cd = archive_offer(old, new, 20, np.random.default_rng(seed))
+    for kept, idx, _ in (by_hv, by_cd):
+        assert len(idx) == 20 and len(np.unique(idx)) == 20
+    stack = [np.vstack([old, new[k]])[i] for k, i, _ in (by_hv, by_cd)]
+    assert _hv(stack[0], full) > _hv(stack[1], full)
+    for j in range(3):  # each objective's best among the survivors
+        assert stack[0][:, j].min() == full[:, j].min()
+
+
+def test_hypervolume_truncation_falls_back_to_crowding_on_infinite_objectives():
+    from pymoo_hmobbpso.swarm.archives import archive_offer
+
+    rng = np.random.default_rng(7)
+    old, new = _front3(rng, 10), _front3(rng, 5)
+    new[0] = [np.inf, 0.0, 0.0]
+    a = archive_offer(old, new, 8, np.random.default_rng(1), truncation="hypervolume")
+    b = archive_offer(old, new, 8, np.random.default_rng(1))
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)

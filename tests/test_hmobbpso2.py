@@ -159,6 +159,7 @@ def test_planner_seeding_puts_the_exact_extremes_in_the_front(exp1):
     ({"stagnation": 0}, "stagnation must be an integer >= 1"),
     ({"splice": -0.1}, "splice must be a number in"),
     ({"even_moves": 1.5}, "even_moves must be a number in"),
+    ({"archive_truncation": "random"}, "unknown archive_truncation 'random'"),
     ({"sampling": "grid"}, "sampling must be"),
     ({"local_source": "x"}, "unknown local_source"),
 ])
@@ -202,6 +203,24 @@ def test_planner_seeded_swarm_samples_the_finer_lattice_front_beside_its_seeds(e
     X0, _ = first_batch(PlannerSampling(fill_resolution=0))  # the former extras: random
     np.testing.assert_array_equal(X0[:10], X[:10])
     assert not any(np.any(np.all(fill == x, axis=1)) for x in X0[10:])
+
+
+def test_the_front_is_cut_by_hypervolume_and_by_crowding_beyond_three_objectives(exp1):
+    from pymoo_hmobbpso.indicators import hv_ratio
+
+    R = exp1.pareto_front()
+    better = 0
+    for seed in (1, 2, 3):
+        runs = {t: minimize(exp1, HMOBBPSO2(pop_size=20, archive_size=30,
+                                            archive_truncation=t), ("n_eval", 3000), seed=seed)
+                for t in ("hypervolume", "crowding")}
+        assert all(len(r.F) == 30 for r in runs.values())  # full archives, cut differently
+        better += hv_ratio(runs["hypervolume"].F, R) > hv_ratio(runs["crowding"].F, R)
+    assert better >= 2  # 5 of seeds 1-6 here (each objective's best kept; 1 of 6 without)
+    for problem, cut in ((get_problem("zdt1"), "crowding"), (get_problem("dtlz2", n_obj=4),
+                         "crowding"), (get_problem("dtlz2", n_obj=3), "hypervolume")):
+        run = minimize(problem, HMOBBPSO2(pop_size=10), ("n_eval", 200), seed=1).algorithm
+        assert run._truncation == cut
 
 
 def test_initial_samples_and_free_intervals_follow_the_problem(exp1):

@@ -42,6 +42,7 @@ from pymoo_hmobbpso.swarm.domination import (
 __all__ = [
     "FeasibleArchive",
     "InfeasibleArchive",
+    "TRUNCATIONS",
     "archive_offer",
     "archive_selection",
     "binary_tournament",
@@ -80,21 +81,61 @@ def _truncated(F: np.ndarray, cand: np.ndarray, n_keep: int,
     return cand[alive], _crowding(Fc, order, alive)[alive]
 
 
+def _hv_truncated(F: np.ndarray, cand: np.ndarray,
+                  n_keep: int) -> tuple[np.ndarray, np.ndarray]:
+    """The non-dominated candidate rows ``cand`` of F cut to ``n_keep`` by hypervolume
+    contribution, and their crowding distance among themselves.
+
+    Objectives normalised by the candidates' ideal and nadir, reference point 1.1 (the
+    benchmarks' measure); each objective's best row stays (as crowding's infinite
+    distance keeps it: without it the front's ends erode, and with them its
+    normalisation); while over capacity, the ceil(excess / 2) other members that add least
+    hypervolume are removed and the contributions recomputed, so the last removal is the
+    exact least contributor among them. No random draw; on a tie the later row goes (a newcomer
+    before a member)."""
+    import moocore
+
+    Fc = np.ascontiguousarray(F[cand], dtype=float)
+    keep = np.arange(len(Fc))
+    lo, hi = Fc.min(axis=0), Fc.max(axis=0)
+    N = (Fc - lo) / np.where(hi > lo, hi - lo, 1.0)
+    ref = np.full(Fc.shape[1], 1.1)
+    ends = np.zeros(len(Fc), dtype=np.bool_)  # each objective's best row stays
+    ends[np.argmin(Fc, axis=0)] = True
+    while len(keep) > n_keep:
+        gain = np.where(ends[keep], np.inf, moocore.hv_contributions(N[keep], ref=ref))
+        worst = np.lexsort((-keep, gain))  # least gain first; on a tie the later row
+        keep = np.delete(keep, worst[: (len(keep) - n_keep + 1) // 2])
+    alive = np.zeros(len(Fc), dtype=np.bool_)
+    alive[keep] = True
+    return cand[alive], _crowding(Fc, _stable_orders(Fc), alive)[alive]
+
+
+#: how a full archive is cut (``archive_offer``'s ``truncation``)
+TRUNCATIONS = ("crowding", "hypervolume")
+
+
 def archive_offer(
-    F_old: np.ndarray, F_new: np.ndarray, n_keep: int, random_state: np.random.Generator
+    F_old: np.ndarray, F_new: np.ndarray, n_keep: int, random_state: np.random.Generator,
+    truncation: str = "crowding",
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """An archive ``F_old`` (distinct, mutually non-dominated rows) offered ``F_new``.
 
     None when the archive stays as it is (every newcomer is dominated by or equal to a
     member); else ``(new, idx, crowding)``: ``idx`` indexes the rows of
-    ``vstack([F_old, F_new[new]])`` that form the archive, ``crowding`` theirs. The same
-    result, and the same draws from ``random_state``, as :func:`archive_selection` of
-    ``vstack([F_old, F_new])``: newcomers a member covers are dropped by it anyway.
+    ``vstack([F_old, F_new[new]])`` that form the archive, ``crowding`` theirs. With
+    ``truncation="crowding"`` (the paper's) the same result, and the same draws from
+    ``random_state``, as :func:`archive_selection` of ``vstack([F_old, F_new])``: newcomers
+    a member covers are dropped by it anyway. With ``"hypervolume"`` a full archive drops
+    the members that add least hypervolume instead (no draw; objectives that are not all
+    finite fall back to crowding).
     """
     F_old = np.ascontiguousarray(F_old, dtype=float)
     new, F, cand = _offer_front(F_old, np.ascontiguousarray(F_new, dtype=float))
     if len(new) == 0:
         return None
+    if truncation == "hypervolume" and len(cand) > n_keep and np.isfinite(F[cand]).all():
+        return (new, *_hv_truncated(F, cand, n_keep))
     return (new, *_truncated(F, cand, n_keep, random_state))
 
 

@@ -57,7 +57,7 @@ from pymoo.operators.sampling.rnd import FloatRandomSampling
 
 from pymoo_hmobbpso.checks import check_choice, check_float, check_int, check_probability
 from pymoo_hmobbpso.errors import HMOBBPSOError
-from pymoo_hmobbpso.swarm.archives import archive_offer, binary_tournament
+from pymoo_hmobbpso.swarm.archives import TRUNCATIONS, archive_offer, binary_tournament
 from pymoo_hmobbpso.swarm.display import SwarmOutput
 from pymoo_hmobbpso.swarm.domination import (
     constrained_relation,
@@ -219,6 +219,15 @@ class HMOBBPSO2(Algorithm):
         Capacity of the feasible archive, the reported front (default None: 400 with the
         planners' seeding, ``sampling="planner"`` or a ``PlannerSampling``, else 200; decided
         from the ``sampling`` given here, so a sampling assigned later keeps the size).
+    archive_truncation
+        How a full feasible archive is cut: ``"hypervolume"`` (the members that add least
+        hypervolume go, each objective's best stays; objectives normalised by the
+        candidates' ideal and nadir, reference point 1.1) or ``"crowding"`` (the paper's:
+        the smallest crowding distance goes). Default None: hypervolume with three
+        objectives (a ``PathPlanning``), where crowding distance misjudges how crowded a
+        member is, and crowding with two (where it does not, and spreads the front more
+        evenly: lower IGD on ZDT2, ZDT6, BNH, SRN) or more than three (where exact
+        contributions cost more). Leaders are drawn by crowding either way.
     infeasible_archive_size
         Capacity of the infeasible archive that leads the swarm while nothing feasible is
         known (default 10, the paper's).
@@ -347,6 +356,7 @@ class HMOBBPSO2(Algorithm):
         F: float = 0.5,
         stagnation: int | None = None,
         sampling: Sampling | str | None = None,
+        archive_truncation: str | None = None,
         output: Any = None,
         **kwargs: Any,
     ) -> None:
@@ -356,6 +366,8 @@ class HMOBBPSO2(Algorithm):
             archive_size, "archive_size", 1)
         self.infeasible_archive_size = check_int(
             infeasible_archive_size, "infeasible_archive_size", 1)
+        self.archive_truncation = None if archive_truncation is None else check_choice(
+            archive_truncation, "archive_truncation", TRUNCATIONS)
         self.leader = check_choice(leader, "leader", LEADERS)
         self.p_gauss = check_probability(p_gauss, "p_gauss")
         self.p_leader = check_probability(p_leader, "p_leader")
@@ -474,6 +486,8 @@ class HMOBBPSO2(Algorithm):
         if not self._paths:
             self._n_local = 0
         self._dims = (n_var, problem.n_obj, problem.n_ieq_constr, problem.n_eq_constr)
+        self._truncation = self.archive_truncation or (
+            "hypervolume" if problem.n_obj == 3 else "crowding")
         self._direct = _plain_vectorised(problem)
         # the lines' free intervals: for the route classes and the moves that read them
         wants = self.class_moves or (self._n_local and (
@@ -738,17 +752,18 @@ class HMOBBPSO2(Algorithm):
         feas = new.cv <= 0.0
         if feas.any():
             self._feasible = self._offer(self._feasible, new.take(feas), self.archive_size,
-                                         lambda s: s.F)
+                                         lambda s: s.F, self._truncation)
         if (~feas).any():
             self._infeasible = self._offer(self._infeasible, new.take(~feas),
                                            self.infeasible_archive_size,
                                            lambda s: s.F_cv)
 
-    def _offer(self, archive: _Set, cand: _Set, size: int, space) -> _Set:
-        """The archive after ``cand`` is offered (:func:`archive_offer`: the archive that
-        :func:`archive_selection` of both would give, and no selection at all in the many
-        generations in which a member dominates or equals every candidate)."""
-        got = archive_offer(space(archive), space(cand), size, self.random_state)
+    def _offer(self, archive: _Set, cand: _Set, size: int, space,
+               truncation: str = "crowding") -> _Set:
+        """The archive after ``cand`` is offered (:func:`archive_offer`: with crowding, the
+        archive that :func:`archive_selection` of both would give, and no selection at all
+        in the many generations in which a member dominates or equals every candidate)."""
+        got = archive_offer(space(archive), space(cand), size, self.random_state, truncation)
         if got is None:
             return archive
         new, idx, crowding = got
