@@ -208,7 +208,7 @@ def test_hypervolume_truncation_keeps_more_hypervolume_than_crowding(seed):
     full = np.vstack([old, new])
     by_hv = archive_offer(old, new, 20, rng, truncation="hypervolume")
     by_cd = archive_offer(old, new, 20, np.random.default_rng(seed))
-    for kept, idx, _ in (by_hv, by_cd):
+    for _, idx, _ in (by_hv, by_cd):
         assert len(idx) == 20 and len(np.unique(idx)) == 20
     stack = [np.vstack([old, new[k]])[i] for k, i, _ in (by_hv, by_cd)]
     assert _hv(stack[0], full) > _hv(stack[1], full)

@@ -253,9 +253,9 @@ class HMOBBPSO2(Algorithm):
         N from ``sampling`` (so planner seeding gives the same seeds as to any other
         algorithm of swarm size N), the rest from ``sampling`` itself when it is not the
         planner's; with the planner's, first the front of its finer lattice
-        (:meth:`PlannerSampling.fill`, up to all of the rest), then ``PathSampling``. All are evaluated and offered to the archives, and
-        the best N (feasible by non-dominated rank, then the least infeasible) start the
-        swarm.
+        (:meth:`PlannerSampling.fill`, up to all of the rest), then ``PathSampling``. All
+        are evaluated and offered to the archives, and the best N (feasible by
+        non-dominated rank, then the least infeasible) start the swarm.
     local_moves
         Path-aware local moves per generation on a ``PathPlanning`` (shortcuts and string
         pulling of feasible archive members, evaluated with the swarm and offered to the
