@@ -226,3 +226,11 @@ def test_hypervolume_truncation_falls_back_to_crowding_on_infinite_objectives():
     b = archive_offer(old, new, 8, np.random.default_rng(1))
     for x, y in zip(a, b, strict=True):
         np.testing.assert_array_equal(x, y)
+
+
+def test_archive_offer_refuses_an_unknown_truncation():
+    from pymoo_hmobbpso.errors import HMOBBPSOError
+    from pymoo_hmobbpso.swarm.archives import archive_offer
+
+    with pytest.raises(HMOBBPSOError, match="unknown truncation 'knee'"):
+        archive_offer(np.zeros((0, 2)), np.ones((1, 2)), 5, np.random.default_rng(0), "knee")

@@ -91,8 +91,8 @@ def _hv_truncated(F: np.ndarray, cand: np.ndarray,
     distance keeps it: without it the front's ends erode, and with them its
     normalisation); while over capacity, the ceil(excess / 2) other members that add least
     hypervolume are removed and the contributions recomputed, so the last removal is the
-    exact least contributor among them. No random draw; on a tie the later row goes (a newcomer
-    before a member)."""
+    exact least contributor among them. No random draw; on a tie the later row goes (a
+    newcomer before a member)."""
     import moocore
 
     Fc = np.ascontiguousarray(F[cand], dtype=float)
@@ -130,6 +130,9 @@ def archive_offer(
     the members that add least hypervolume instead (no draw; objectives that are not all
     finite fall back to crowding).
     """
+    if truncation not in TRUNCATIONS:
+        raise HMOBBPSOError(
+            f"unknown truncation {truncation!r}; known: {', '.join(TRUNCATIONS)}")
     F_old = np.ascontiguousarray(F_old, dtype=float)
     new, F, cand = _offer_front(F_old, np.ascontiguousarray(F_new, dtype=float))
     if len(new) == 0:
