@@ -195,7 +195,7 @@ def test_planner_seeded_swarm_samples_the_finer_lattice_front_beside_its_seeds(e
         return seen[0], problem
 
     X, problem = first_batch(PlannerSampling())
-    assert len(X) == 200  # 20 N: N seeds, then the fill, then smooth random paths
+    assert len(X) == 200  # 20 N: N from the sampling, then the fill (all 190 here)
     fill = PlannerSampling().fill(problem, 190)
     assert len(fill) == 190  # paper-exp1's lattice front has more than the 190 slots
     np.testing.assert_array_equal(X[:2], PlannerSampling().seeds(problem, 2))  # 0.2 N
@@ -203,6 +203,8 @@ def test_planner_seeded_swarm_samples_the_finer_lattice_front_beside_its_seeds(e
     X0, _ = first_batch(PlannerSampling(fill_resolution=0))  # the former extras: random
     np.testing.assert_array_equal(X0[:10], X[:10])
     assert not any(np.any(np.all(fill == x, axis=1)) for x in X0[10:])
+    Xn, _ = first_batch(PlannerSampling(n_seeds=0))  # no planner rows at all
+    assert not any(np.any(np.all(fill == x, axis=1)) for x in Xn)
 
 
 def test_the_front_is_cut_by_hypervolume_and_by_crowding_beyond_three_objectives(exp1):
@@ -210,13 +212,13 @@ def test_the_front_is_cut_by_hypervolume_and_by_crowding_beyond_three_objectives
 
     R = exp1.pareto_front()
     better = 0
-    for seed in (1, 2, 3):
+    for seed in range(1, 7):
         runs = {t: minimize(exp1, HMOBBPSO2(pop_size=20, archive_size=30,
                                             archive_truncation=t), ("n_eval", 3000), seed=seed)
                 for t in ("hypervolume", "crowding")}
         assert all(len(r.F) == 30 for r in runs.values())  # full archives, cut differently
         better += hv_ratio(runs["hypervolume"].F, R) > hv_ratio(runs["crowding"].F, R)
-    assert better >= 2  # 5 of seeds 1-6 here (each objective's best kept; 1 of 6 without)
+    assert better >= 4  # 5 of the 6 here (each objective's best kept; 1 of 6 without)
     for problem, cut in ((get_problem("zdt1"), "crowding"), (get_problem("dtlz2", n_obj=4),
                          "crowding"), (get_problem("dtlz2", n_obj=3), "hypervolume")):
         run = minimize(problem, HMOBBPSO2(pop_size=10), ("n_eval", 200), seed=1).algorithm

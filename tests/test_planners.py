@@ -315,6 +315,13 @@ def test_planner_fill_spreads_the_finer_lattice_front():
     assert hv_ratio(F, R) > hv_ratio(FL[:100], R) + 0.01
     assert len(PlannerSampling().fill(problem, 10_000)) == len(XL)  # all when they fit
     assert PlannerSampling(fill_resolution=0).fill(problem, 100).shape == (0, problem.n_lines)
+    # the cache tells problems apart by their safety parameter too
+    steep = PathPlanning(Scenario.builtin("paper-exp1"), alpha=20.0)
+    _SEED_CACHE.clear()
+    fresh = PlannerSampling().fill(steep, 100)
+    PlannerSampling().fill(problem, 100)
+    np.testing.assert_array_equal(PlannerSampling().fill(steep, 100), fresh)
+    assert not np.array_equal(fresh, fill)
     with pytest.raises(ValueError, match="resolution"):
         PlannerSampling(fill_resolution=1)
 

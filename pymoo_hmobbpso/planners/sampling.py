@@ -80,9 +80,8 @@ class PlannerSampling(Sampling):
         """Up to n planner rows: shortest, safest, then lattice-front and trade-off paths.
         Shape (<= n, m)."""
         problem = _check_problem(problem)
-        key = (repr(problem.scenario.to_dict()), problem.n_lines, problem.wall_clearance,
-               self.resolution, self.tradeoff_resolution, self.front_resolution,
-               self.front_share, n)
+        key = (*_problem_key(problem), self.resolution, self.tradeoff_resolution,
+               self.front_resolution, self.front_share, n)
         if key not in _SEED_CACHE:
             first = [shortest_encoded_path(problem, self.resolution).x,
                      safest_encoded_path(problem, self.tradeoff_resolution).x]
@@ -111,17 +110,21 @@ class PlannerSampling(Sampling):
         problem = _check_problem(problem)
         if not self.fill_resolution or n <= 0:
             return np.zeros((0, problem.n_var))
-        key = ("fill", repr(problem.scenario.to_dict()), problem.n_lines,
-               problem.wall_clearance, self.fill_resolution, n)
+        front_key = ("fill", *_problem_key(problem), self.fill_resolution)
+        key = (*front_key, n)
         if key not in _SEED_CACHE:
             from pymoo_hmobbpso.planners.front import _lattice_front
             from pymoo_hmobbpso.swarm.archives import archive_offer
 
-            X, F = _lattice_front(problem, self.fill_resolution)
-            if len(X) > n:  # a fixed generator: the same spread on every call
-                X = X[archive_offer(F[:0], F, n, np.random.default_rng(0))[1]]
+            if front_key not in _SEED_CACHE:  # the lattice's front once, its spreads per n
+                _SEED_CACHE[front_key] = _lattice_front(problem, self.fill_resolution)
+            LX, LF = _SEED_CACHE[front_key]
+            X = LX
+            if len(LX) > n:  # a fixed generator: the same spread on every call
+                X = LX[archive_offer(LF[:0], LF, n, np.random.default_rng(0))[1]]
             if len(_SEED_CACHE) > 32:
                 _SEED_CACHE.clear()
+                _SEED_CACHE[front_key] = (LX, LF)
             _SEED_CACHE[key] = X
         return _SEED_CACHE[key].copy()
 
@@ -166,6 +169,12 @@ class PlannerSampling(Sampling):
                               stacklevel=2)
         R = FloatRandomSampling()._do(problem, n_samples - len(S), random_state=random_state)
         return np.vstack([S, R])
+
+
+def _problem_key(problem: PathModel) -> tuple:
+    """What the planners' rows depend on: the model's kind, map, encoding and safety."""
+    return (type(problem).__qualname__, repr(problem.scenario.to_dict()), problem.n_lines,
+            problem.wall_clearance, problem.alpha)
 
 
 def _greedy_hv(F: np.ndarray, k: int) -> list[int]:

@@ -91,8 +91,10 @@ def _hv_truncated(F: np.ndarray, cand: np.ndarray,
     distance keeps it: without it the front's ends erode, and with them its
     normalisation); while over capacity, the ceil(excess / 2) other members that add least
     hypervolume are removed and the contributions recomputed, so the last removal is the
-    exact least contributor among them. No random draw; on a tie the later row goes (a
-    newcomer before a member)."""
+    exact least contributor among them (removing one at a time keeps more hypervolume
+    on some fronts, but gave the same runs' HV ratios at 10 seeds and costs more). No
+    random draw; on a tie the later row goes (a newcomer before a member). With
+    ``n_keep`` below the number of objectives not every objective's best can stay."""
     import moocore
 
     Fc = np.ascontiguousarray(F[cand], dtype=float)

@@ -224,8 +224,8 @@ class HMOBBPSO2(Algorithm):
         hypervolume go, each objective's best stays; objectives normalised by the
         candidates' ideal and nadir, reference point 1.1) or ``"crowding"`` (the paper's:
         the smallest crowding distance goes). Default None: hypervolume with three
-        objectives (a ``PathPlanning``), where crowding distance misjudges how crowded a
-        member is, and crowding with two (where it does not, and spreads the front more
+        objectives (as a ``PathPlanning`` has), where crowding distance misjudges how
+        crowded a member is, and crowding with two (where it does not, and spreads the front more
         evenly: lower IGD on ZDT2, ZDT6, BNH, SRN) or more than three (where exact
         contributions cost more). Leaders are drawn by crowding either way.
     infeasible_archive_size
@@ -253,7 +253,8 @@ class HMOBBPSO2(Algorithm):
         N from ``sampling`` (so planner seeding gives the same seeds as to any other
         algorithm of swarm size N), the rest from ``sampling`` itself when it is not the
         planner's; with the planner's, first the front of its finer lattice
-        (:meth:`PlannerSampling.fill`, up to all of the rest), then ``PathSampling``. All
+        (:meth:`PlannerSampling.fill`, up to all of the rest; none with ``n_seeds=0``), then
+        ``PathSampling``. All
         are evaluated and offered to the archives, and the best N (feasible by
         non-dominated rank, then the least infeasible) start the swarm.
     local_moves
@@ -504,9 +505,10 @@ class HMOBBPSO2(Algorithm):
         if n_init > self.pop_size:  # the extra samples: planner seeds only in the swarm's N
             extra = self.sampling
             if _planners_seed(self.sampling):  # the finer lattice's front, then random paths
-                X = np.vstack([X, self.sampling.fill(self.problem, n_init - self.pop_size)])
+                if self.sampling._count(self.pop_size):  # no planner rows with n_seeds=0
+                    X = np.vstack([X, self.sampling.fill(self.problem, n_init - len(X))])
                 extra = _paths()
-            if n_init > len(X):
+            if n_init > len(X):  # a sampling may give fewer rows than asked: fill up
                 X = np.vstack([X, self._sample(extra, n_init - len(X))])
         X = np.clip(X, self.xl, self.xu)
         swarm = self._evaluate(X, "swarm")
