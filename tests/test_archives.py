@@ -8,6 +8,7 @@ from pymoo.core.population import Population
 from pymoo.core.survival import Survival
 from pymoo.problems import get_problem
 
+from pymoo_hmobbpso.indicators import hv_ratio
 from pymoo_hmobbpso.swarm.archives import (
     FeasibleArchive,
     InfeasibleArchive,
@@ -173,13 +174,6 @@ def _front3(rng, n):
     return D / np.linalg.norm(D, axis=1, keepdims=True)
 
 
-def _hv(F, ref_of):
-    import moocore
-
-    lo, hi = ref_of.min(axis=0), ref_of.max(axis=0)
-    return moocore.hypervolume((F - lo) / (hi - lo), ref=np.full(F.shape[1], 1.1))
-
-
 @pytest.mark.parametrize("seed", range(4))
 def test_hypervolume_truncation_drops_the_least_contributor(seed):
     from pymoo_hmobbpso.swarm.archives import archive_offer
@@ -189,7 +183,7 @@ def test_hypervolume_truncation_drops_the_least_contributor(seed):
     full = np.vstack([old, new])
     # brute force: the hypervolume of the set without each point, in the set's normalisation
     ends = set(np.argmin(full, axis=0).tolist())  # each objective's best stays
-    left = [-np.inf if i in ends else _hv(np.delete(full, i, axis=0), full)
+    left = [-np.inf if i in ends else hv_ratio(np.delete(full, i, axis=0), full)
             for i in range(len(full))]
     state = rng.bit_generator.state
     kept, idx, cd = archive_offer(old, new, 12, rng, truncation="hypervolume")
@@ -211,7 +205,7 @@ def test_hypervolume_truncation_keeps_more_hypervolume_than_crowding(seed):
     for _, idx, _ in (by_hv, by_cd):
         assert len(idx) == 20 and len(np.unique(idx)) == 20
     stack = [np.vstack([old, new[k]])[i] for k, i, _ in (by_hv, by_cd)]
-    assert _hv(stack[0], full) > _hv(stack[1], full)
+    assert hv_ratio(stack[0], full) > hv_ratio(stack[1], full)
     for j in range(3):  # each objective's best among the survivors
         assert stack[0][:, j].min() == full[:, j].min()
 

@@ -94,9 +94,7 @@ class PlannerSampling(Sampling):
                 X = np.vstack([X[:head], front, X[head:]])
                 _, idx = np.unique(X, axis=0, return_index=True)
                 X = X[np.sort(idx)][:n]
-            if len(_SEED_CACHE) > 32:
-                _SEED_CACHE.clear()
-            _SEED_CACHE[key] = X
+            _remember(key, X)
         return _SEED_CACHE[key].copy()
 
     def fill(self, problem: PathModel, n: int) -> np.ndarray:
@@ -117,15 +115,11 @@ class PlannerSampling(Sampling):
             from pymoo_hmobbpso.swarm.archives import archive_offer
 
             if front_key not in _SEED_CACHE:  # the lattice's front once, its spreads per n
-                _SEED_CACHE[front_key] = _lattice_front(problem, self.fill_resolution)
-            LX, LF = _SEED_CACHE[front_key]
-            X = LX
-            if len(LX) > n:  # a fixed generator: the same spread on every call
-                X = LX[archive_offer(LF[:0], LF, n, np.random.default_rng(0))[1]]
-            if len(_SEED_CACHE) > 32:
-                _SEED_CACHE.clear()
-                _SEED_CACHE[front_key] = (LX, LF)
-            _SEED_CACHE[key] = X
+                _remember(front_key, _lattice_front(problem, self.fill_resolution))
+            X, F = _SEED_CACHE[front_key]
+            if len(X) > n:  # a fixed generator: the same spread on every call
+                X = X[archive_offer(F[:0], F, n, np.random.default_rng(0))[1]]
+            _remember(key, X)
         return _SEED_CACHE[key].copy()
 
     def _with_tradeoffs(self, problem: PathModel, first: list, n: int) -> np.ndarray:
@@ -169,6 +163,13 @@ class PlannerSampling(Sampling):
                               stacklevel=2)
         R = FloatRandomSampling()._do(problem, n_samples - len(S), random_state=random_state)
         return np.vstack([S, R])
+
+
+def _remember(key: tuple, value: object) -> None:
+    """Keep ``value`` in the planners' cache, emptied first when it holds more than 32."""
+    if len(_SEED_CACHE) > 32:
+        _SEED_CACHE.clear()
+    _SEED_CACHE[key] = value
 
 
 def _problem_key(problem: PathModel) -> tuple:

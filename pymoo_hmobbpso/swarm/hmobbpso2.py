@@ -225,9 +225,9 @@ class HMOBBPSO2(Algorithm):
         candidates' ideal and nadir, reference point 1.1) or ``"crowding"`` (the paper's:
         the smallest crowding distance goes). Default None: hypervolume with three
         objectives (as a ``PathPlanning`` has), where crowding distance misjudges how
-        crowded a member is, and crowding with two (where it does not, and spreads the front more
-        evenly: lower IGD on ZDT2, ZDT6, BNH, SRN) or more than three (where exact
-        contributions cost more). Leaders are drawn by crowding either way.
+        crowded a member is, and crowding with two (where it does not, and spreads the
+        front more evenly: lower IGD on ZDT2, ZDT6, BNH, SRN) or more than three (where
+        exact contributions cost more). Leaders are drawn by crowding either way.
     infeasible_archive_size
         Capacity of the infeasible archive that leads the swarm while nothing feasible is
         known (default 10, the paper's).
@@ -253,10 +253,9 @@ class HMOBBPSO2(Algorithm):
         N from ``sampling`` (so planner seeding gives the same seeds as to any other
         algorithm of swarm size N), the rest from ``sampling`` itself when it is not the
         planner's; with the planner's, first the front of its finer lattice
-        (:meth:`PlannerSampling.fill`, up to all of the rest; none with ``n_seeds=0``), then
-        ``PathSampling``. All
-        are evaluated and offered to the archives, and the best N (feasible by
-        non-dominated rank, then the least infeasible) start the swarm.
+        (:meth:`PlannerSampling.fill`, up to all of the rest; none with ``n_seeds=0``),
+        then ``PathSampling``. All are evaluated and offered to the archives, and the best
+        N (feasible by non-dominated rank, then the least infeasible) start the swarm.
     local_moves
         Path-aware local moves per generation on a ``PathPlanning`` (shortcuts and string
         pulling of feasible archive members, evaluated with the swarm and offered to the
