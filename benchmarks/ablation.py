@@ -45,8 +45,11 @@ EQ13 = dict(p_gauss=0.5, p_leader=0.0)
 #: HMOBBPSO2's defaults before the evened turns: no evened turns, 0.4 N path moves, an
 #: archive of 100 cut by crowding, 10 N initial samples not snapped off the obstacles (the
 #: older rows)
+#: HMOBBPSO2's evened descents and bottleneck moves before the finer ones: 80 steps at
+#: most, the 16-norm, uniform bottleneck steps (every row before "epower")
+FORMER = dict(even_steps=80, even_power=16, away_fine=0.0)
 CLIP = dict(even_moves=0.0, local_moves=0.4, archive_size=100, init_samples=10.0,
-            sampling=PathSampling(), archive_truncation="crowding")
+            sampling=PathSampling(), archive_truncation="crowding", **FORMER)
 #: HMOBBPSO2 before the route mechanisms and the leader rows: what the older rows start from
 PREV = {**CLIP, **dict(local_moves=0.2, smooth_moves=0.0, clear_moves=0.0, away_moves=0.0,
                        unblock_moves=0.0, fit_moves=0.0, clip_moves=0.0, class_moves=0.0,
@@ -144,8 +147,21 @@ ROWS: dict[str, tuple[str, dict | None]] = {
     "a200": ("+ archive of 200 (was 100)", {**CLIP, "even_moves": 0.4, "local_moves": 4.0,
                                             "archive_size": 200}),
     "snap": ("+ 20 N initial samples, snapped off the obstacles",
-             {"archive_truncation": "crowding"}),
-    "hmobbpso2": ("+ a full archive cut by hypervolume contribution (= HMOBBPSO2)", {}),
+             {"archive_truncation": "crowding", **FORMER}),
+    "hv": ("+ a full archive cut by hypervolume contribution", dict(FORMER)),
+    # the finer descents and bottleneck moves, one at a time from "hv"
+    "epower": ("+ the evened descent's norm drawn in 16..256 for each move",
+               dict(even_steps=80, away_fine=0.0)),
+    "esteps": ("+ evened descents of up to 80 -> 250 steps as the run goes on",
+               dict(away_fine=0.0)),
+    "hmobbpso2": ("+ finer bottleneck moves late in the run (= HMOBBPSO2)", {}),
+    "p-hv": ("planner-seeded, before the finer moves", dict(FORMER, sampling="planner")),
+    "p-epower": ("planner-seeded, + the norm drawn in 16..256",
+                 dict(even_steps=80, away_fine=0.0, sampling="planner")),
+    "p-esteps": ("planner-seeded, + descents of up to 80 -> 250 steps",
+                 dict(away_fine=0.0, sampling="planner")),
+    "p-hmobbpso2": ("planner-seeded, + finer bottleneck moves (= HMOBBPSO2)",
+                    dict(sampling="planner")),
     # tried and dropped
     "awayonly": ("bottleneck moves instead of moves toward interval centres",
                  {**EASE, "clear_moves": 0.0, "unblock_moves": 0.0}),
@@ -160,7 +176,10 @@ ROWS: dict[str, tuple[str, dict | None]] = {
 DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep0", "paths",
                 "nrep", "smoothclear", "sc4", "sc4cls", "cand", "candlead", "crowd2",
                 "away", "unblock", "fit", "clip", "even", "moves4n", "a200", "snap",
-                "hmobbpso2")
+                "hv", "epower", "esteps", "hmobbpso2")
+#: the finer descents and bottleneck moves, unseeded and planner-seeded
+FINER_ROWS = ("hv", "epower", "esteps", "hmobbpso2", "p-hv", "p-epower", "p-esteps",
+              "p-hmobbpso2")
 #: the design slaloms of the unblocking moves (benchmarks/mapgen.py, never held out)
 SLALOMS = ["slalom-101"] + [f"slalom-{s}" for s in range(104, 113)]
 #: the update's rows, from HMOBBPSO2 before issue 12 (maps and MW problems)

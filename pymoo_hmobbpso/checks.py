@@ -17,7 +17,8 @@ import numpy as np
 
 from pymoo_hmobbpso.errors import HMOBBPSOError
 
-__all__ = ["check_int", "check_float", "check_choice", "check_probability", "writable_folder"]
+__all__ = ["check_int", "int_range", "check_float", "check_choice", "check_probability",
+           "writable_folder"]
 
 Error = type[Exception]
 
@@ -31,6 +32,21 @@ def check_int(value: Any, what: str, minimum: int | None = None,
     if minimum is not None and value < minimum:
         raise error(f"{what} must be an integer >= {minimum}, got {value!r}")
     return int(value)
+
+
+def int_range(value: Any, what: str, minimum: int | None = None,
+              error: Error = HMOBBPSOError) -> tuple[int, int]:
+    """``value`` (an integer, or a pair lo <= hi of them) as the pair (lo, hi); each at
+    least ``minimum`` if given."""
+    if isinstance(value, (tuple, list)):
+        if len(value) != 2:
+            raise error(f"{what} must be an integer or a pair (lo, hi) of them, got {value!r}")
+        lo, hi = (check_int(v, what, minimum, error) for v in value)
+        if lo > hi:
+            raise error(f"{what} must be a pair (lo, hi) with lo <= hi, got {value!r}")
+        return lo, hi
+    v = check_int(value, what, minimum, error)
+    return v, v
 
 
 def _interval(low: float, high: float, low_open: bool, high_open: bool) -> str:

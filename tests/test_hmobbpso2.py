@@ -159,6 +159,11 @@ def test_planner_seeding_puts_the_exact_extremes_in_the_front(exp1):
     ({"stagnation": 0}, "stagnation must be an integer >= 1"),
     ({"splice": -0.1}, "splice must be a number in"),
     ({"even_moves": 1.5}, "even_moves must be a number in"),
+    ({"even_steps": 0}, "even_steps must be an integer >= 1"),
+    ({"even_steps": (250, 80)}, "even_steps must be a pair \\(lo, hi\\) with lo <= hi"),
+    ({"even_steps": (80, 160, 250)}, "even_steps must be an integer or a pair"),
+    ({"even_power": (1, 16)}, "even_power must be an integer >= 2"),
+    ({"away_fine": 1.0}, "away_fine must be a number in"),
     ({"archive_truncation": "random"}, "unknown archive_truncation 'random'"),
     ({"sampling": "grid"}, "sampling must be"),
     ({"local_source": "x"}, "unknown local_source"),
@@ -255,3 +260,30 @@ def test_registry_builds_it_and_it_takes_no_variant():
     assert not uses_variant("hmobbpso2")
     with pytest.raises(HMOBBPSOError, match="takes no DE variant"):
         make_algorithm("hmobbpso2", variant="rand/1")
+
+
+def test_the_descents_grow_longer_and_the_bottleneck_steps_finer_as_the_run_goes_on(
+        monkeypatch, exp1):
+    """even_steps (first, last) is linear in the share of the run done, and so is the
+    probability of a fine bottleneck step; the power pair reaches the moves as given."""
+    import pymoo_hmobbpso.swarm.hmobbpso2 as module
+
+    seen = []
+    real = module.path_moves
+
+    def spy(*args, **kwargs):
+        seen.append((kwargs["even_steps"], kwargs["even_power"], kwargs["away_fine"],
+                     kwargs["away_finest"]))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(module, "path_moves", spy)
+    _run(exp1, n_eval=4000, even_steps=(10, 410), even_power=(4, 64), away_fine=1e-2)
+    steps = np.array([s[0] for s in seen])
+    fine = np.array([s[2] for s in seen])
+    assert steps[0] <= 10 + 400 * 0.3 and steps[-1] >= 10 + 400 * 0.9
+    assert np.all(np.diff(steps) >= 0) and np.all(np.diff(fine) >= 0)
+    assert np.allclose(fine, (steps - 10) / 400, atol=0.01)
+    assert {s[1] for s in seen} == {(4, 64)} and {s[3] for s in seen} == {1e-2}
+    seen.clear()
+    _run(exp1, n_eval=2000, even_steps=80, away_fine=0.0)
+    assert {s[0] for s in seen} == {80} and {s[2] for s in seen} == {0.0}

@@ -243,7 +243,7 @@ def test_the_evened_turns_descent_reaches_slsqps_minimax_turn_in_the_same_boxes(
     full = _evened_turns(X, _interval_index(X, P.lo, P.hi, P.start), P.lo, P.hi, P.start,
                          np.asarray(clut.xl, dtype=float), np.asarray(clut.xu, dtype=float),
                          np.diff(clut.all_x), np.zeros(n), np.full(n, span),
-                         np.full(n, 2000), 0.02 * span, 0.998, 15)
+                         np.full(n, 2000), 0.02 * span, 0.998, np.full(n, 15))
     close = 0
     for y0, y1, key in zip(X, full, classes_of(X, iv), strict=True):
         L = np.array([iv[j][k, 0] for j, k in enumerate(key)])
@@ -411,3 +411,80 @@ def test_move_counts_stay_the_same_whatever_the_sources(clut):
     # class moves and blends replace archive moves, they are not added to them
     assert a.algorithm.counts["local"] == b.algorithm.counts["local"] > 0
     assert a.algorithm.counts["swarm"] == b.algorithm.counts["swarm"]
+
+
+def test_the_inlined_arctangent_matches_the_librarys_within_an_ulp():
+    import math
+
+    from numba import njit
+
+    from pymoo_hmobbpso.swarm.pathmoves import _atan
+
+    @njit
+    def worst(xs):
+        e = 0.0
+        for x in xs:
+            want = math.atan(x)
+            e = max(e, abs(_atan(x) - want) / max(abs(want), 1e-300))
+        return e
+
+    rng = np.random.default_rng(3)
+    xs = np.r_[rng.normal(size=20000) * 10, rng.normal(size=2000) * 1e-3,
+               [0.0, -0.0, 1e-300, 0.66, np.nextafter(0.66, 1.0), 2.414213562373095,
+                2.4142135623730954, 1e300, -1e300, np.inf, -np.inf]]
+    assert worst(xs) <= 2.3e-16
+
+
+def test_higher_powers_even_many_turns_nearer_to_the_minimax_path(clut):
+    """The reason for even_power's pair. The 16-norm's optimum is not the minimax path,
+    and no one power is best on every path: with all steps given, where the 16-norm's
+    descent stops above SLSQP's minimax turn, the 64- or 256-norm's ends nearer on most of
+    them, and the best of the three is far nearer than the 16-norm alone."""
+    rng = np.random.default_rng(12)
+    iv = free_intervals(clut)
+    X = random_paths(clut, 3000, rng)
+    X = X[np.all(classes_of(X, iv) >= 0, axis=1)][:60]
+    args = dict(steps=1500, margin=0.0, tube=(1.0, 1.0 + 1e-9), step=0.02, decay=0.995)
+    best = []
+    for y0, key in zip(X, classes_of(X, iv), strict=True):
+        L = np.array([iv[j][k, 0] for j, k in enumerate(key)])
+        H = np.array([iv[j][k, 1] for j, k in enumerate(key)])
+        best.append(_minimax_turn(clut, y0, L, H))
+    gap = {}
+    for power in (16, 64, 256):  # the same draws for each: every path nearly all its steps
+        E = evened_turns(X, clut, iv, np.random.default_rng(0), power=(power, power), **args)
+        gap[power] = clut.smoothness(E) - np.array(best)
+        assert np.all(gap[power] >= -1e-6)
+    short = gap[16] > 0.01
+    assert short.sum() >= 6
+    higher = np.minimum(gap[64], gap[256])[short]
+    assert np.mean(higher < gap[16][short]) >= 0.5
+    assert np.median(np.minimum(higher, gap[16][short])) < 0.5 * np.median(gap[16][short])
+
+
+def test_a_power_pair_is_drawn_per_path_and_a_degenerate_pair_is_the_int(clut):
+    iv = free_intervals(clut)
+    X = random_paths(clut, 200, np.random.default_rng(4))
+    X = X[np.all(classes_of(X, iv) >= 0, axis=1)][:40]
+    one = evened_turns(X, clut, iv, np.random.default_rng(5), power=16)
+    pair = evened_turns(X, clut, iv, np.random.default_rng(5), power=(16, 16))
+    assert np.array_equal(one, pair)  # (p, p) draws nothing: the same stream
+    mixed = evened_turns(X, clut, iv, np.random.default_rng(5), power=(16, 256))
+    assert not np.array_equal(mixed, one)
+    assert np.array_equal(classes_of(mixed, iv), classes_of(X, iv))
+    assert np.all(clut.smoothness(mixed) <= clut.smoothness(X) + 1e-9)
+
+
+def test_fine_bottleneck_moves_take_mostly_small_steps(clut):
+    rng = np.random.default_rng(8)
+    iv = free_intervals(clut)
+    X = random_paths(clut, 3000, rng)
+    G = clut.evaluate(X, return_values_of=["G"])[:, 0]
+    X = X[G <= 0][:80]
+    coarse = np.abs(away_from_obstacles(X, clut, iv, np.random.default_rng(1)) - X).max(axis=1)
+    fine = np.abs(away_from_obstacles(X, clut, iv, np.random.default_rng(1), fine=1.0,
+                                      finest=1e-3) - X).max(axis=1)
+    moved = coarse > 0
+    ratio = fine[moved] / coarse[moved]  # the same draws but the share: finest ** (1 - u)
+    assert np.median(ratio) < 0.2 and np.all(fine <= coarse + 1e-12)
+    assert np.all(fine[moved] > 0)

@@ -55,7 +55,13 @@ from pymoo.core.result import Result
 from pymoo.core.sampling import Sampling
 from pymoo.operators.sampling.rnd import FloatRandomSampling
 
-from pymoo_hmobbpso.checks import check_choice, check_float, check_int, check_probability
+from pymoo_hmobbpso.checks import (
+    check_choice,
+    check_float,
+    check_int,
+    check_probability,
+    int_range,
+)
 from pymoo_hmobbpso.errors import HMOBBPSOError
 from pymoo_hmobbpso.swarm.archives import TRUNCATIONS, archive_offer, binary_tournament
 from pymoo_hmobbpso.swarm.display import SwarmOutput
@@ -294,6 +300,19 @@ class HMOBBPSO2(Algorithm):
         a smooth stand-in for its largest turn, each waypoint kept inside its free
         interval, a random margin from the obstacles and a random tube around the path
         (``pathmoves.evened_turns``; default 0.4), once a collision-free path is known.
+    even_steps
+        The evened descent's most steps (each move takes a random number up to it): an
+        int, or a pair (first, last) that grows linearly with the share of the run done
+        (default (80, 250): short descents while the front moves, long ones for the
+        precision a converged front needs; a constant 80 was the former default).
+    even_power
+        The power of the norm of the turns the evened descent follows: an int, or a pair
+        (lo, hi) drawn log-uniformly for each move (default (16, 256): the higher, the
+        nearer the minimax path; 16 was the former default).
+    away_fine
+        Late in the run, finer bottleneck moves: with probability equal to the share of the
+        run done, a move's step is a share of the room that is log-uniform in
+        [``away_fine``, 1) instead of uniform (default 1e-3; 0 switches it off).
 
     The shares of the targeted moves are drawn one after the other for each candidate, a
     later one replacing an earlier one (centres, bottleneck, fitted curve, clipped turns,
@@ -349,6 +368,9 @@ class HMOBBPSO2(Algorithm):
         fit_moves: float = 0.2,
         clip_moves: float = 0.2,
         even_moves: float = 0.4,
+        even_steps: int | tuple[int, int] = (80, 250),
+        even_power: int | tuple[int, int] = (16, 256),
+        away_fine: float = 1e-3,
         class_moves: float = 0.3,
         sparse_moves: bool = True,
         blend_moves: float = 0.0,
@@ -391,6 +413,9 @@ class HMOBBPSO2(Algorithm):
         self.fit_moves = check_probability(fit_moves, "fit_moves")
         self.clip_moves = check_probability(clip_moves, "clip_moves")
         self.even_moves = check_probability(even_moves, "even_moves")
+        self.even_steps = int_range(even_steps, "even_steps", 1)
+        self.even_power = int_range(even_power, "even_power", 2)
+        self.away_fine = check_float(away_fine, "away_fine", 0.0, 1.0, high_open=True)
         self.class_moves = check_probability(class_moves, "class_moves")
         self.sparse_moves = bool(sparse_moves)
         self.blend_moves = check_probability(blend_moves, "blend_moves")
@@ -631,11 +656,17 @@ class HMOBBPSO2(Algorithm):
                 shifted.append(p + start)
                 start += len(S)
             rows = np.concatenate(shifted)
+            done = self.progress()  # finer moves as the run goes on
+            first, last = self.even_steps
             L, _ = path_moves(np.vstack(sources), 0, self.xl, self.xu, rng, *extra,
                               origin=rows, unblock=self.unblock_moves if n_pb else 0.0,
                               fit=self.fit_moves,
                               clip=self.clip_moves if len(self._feasible) else 0.0,
-                              even=self.even_moves if len(self._feasible) else 0.0)
+                              even=self.even_moves if len(self._feasible) else 0.0,
+                              even_steps=int(round(first + done * (last - first))),
+                              even_power=self.even_power,
+                              away_fine=done if self.away_fine > 0.0 else 0.0,
+                              away_finest=self.away_fine)
             parts.append(L)
             who = np.full(len(rows), -1)
             if n_pb:  # moves of personal bests remember whose

@@ -26,7 +26,7 @@ from functools import lru_cache
 import numpy as np
 from pymoo.core.sampling import Sampling
 
-from pymoo_hmobbpso.checks import check_int
+from pymoo_hmobbpso.checks import check_int, int_range
 from pymoo_hmobbpso.compiled import cached_njit
 
 __all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_paths",
@@ -97,6 +97,10 @@ def path_moves(
     fit: float = 0.0,
     clip: float = 0.0,
     even: float = 0.0,
+    even_steps: int = 80,
+    even_power: int | tuple[int, int] = 16,
+    away_fine: float = 0.0,
+    away_finest: float = 1e-3,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``n`` candidates from the paths ``X`` (n_a, m): (candidates (n, m), origin (n,)).
 
@@ -108,10 +112,12 @@ def path_moves(
     Then, each with its own probability and a later one replacing an earlier one: a detour
     (``jump``), an easing of the sharpest turn (``smooth``), a move toward the interval
     centres (``clear``), a bottleneck move (``away``), a move toward a fitted smooth curve
-    (``fit``), turns clipped (``clip``), turns evened (``even``), and for a colliding
-    source path an unblocking move (``unblock``); the moves that read the map need
-    ``intervals`` and ``problem``. Results are clipped to the bounds. ``origin`` is the row
-    each came from.
+    (``fit``), turns clipped (``clip``), turns evened (``even``; ``even_steps`` and
+    ``even_power`` are :func:`evened_turns`' ``steps`` and ``power``), and for a colliding
+    source path an unblocking move (``unblock``); ``away_fine`` and ``away_finest`` are
+    :func:`away_from_obstacles`' ``fine`` and ``finest``. The moves that read the map
+    need ``intervals`` and ``problem``. Results are clipped to the bounds. ``origin`` is
+    the row each came from.
     """
     X = np.atleast_2d(np.asarray(X, dtype=float))
     n_a, m = X.shape
@@ -144,10 +150,13 @@ def path_moves(
         (jump, intervals is not None, lambda S: detours(S, intervals, random_state)),
         (smooth, True, lambda S: ease_sharpest_turn(S, random_state)),
         (clear, intervals is not None, lambda S: toward_centres(S, intervals, random_state)),
-        (away, reads_map, lambda S: away_from_obstacles(S, problem, intervals, random_state)),
+        (away, reads_map,
+         lambda S: away_from_obstacles(S, problem, intervals, random_state, fine=away_fine,
+                                       finest=away_finest)),
         (fit, problem is not None, lambda S: toward_smooth_curve(S, problem, random_state)),
         (clip, problem is not None, lambda S: clipped_turns(S, problem, random_state)),
-        (even, reads_map, lambda S: evened_turns(S, problem, intervals, random_state)),
+        (even, reads_map, lambda S: evened_turns(S, problem, intervals, random_state,
+                                                 steps=even_steps, power=even_power)),
     )
     for share, usable, move in targeted:
         if share > 0.0 and usable:
@@ -220,7 +229,7 @@ def clipped_turns(X: np.ndarray, problem, random_state: np.random.Generator) -> 
 def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
                  random_state: np.random.Generator, steps: int = 80, margin: float = 0.1,
                  tube: tuple[float, float] = (0.005, 0.3), step: float = 0.04,
-                 decay: float = 0.94, power: int = 16) -> np.ndarray:
+                 decay: float = 0.94, power: int | tuple[int, int] = 16) -> np.ndarray:
     """Each path (n, m) after a random number (1..``steps``) of descent steps on its
     largest turn (the start heading's included; the result is the descent's smoothest
     point, never rougher than the path), each waypoint kept in a box: the free
@@ -236,20 +245,50 @@ def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
     is ``step`` * ``decay``^i of the lines' extent. The box keeps each waypoint that stands
     in a free interval on its side of every obstacle on its line (one on an obstacle is
     held by the tube and the bounds only); the random margin and number of steps give paths
-    from slightly to fully evened, from far from the obstacles to pressed against them."""
+    from slightly to fully evened, from far from the obstacles to pressed against them.
+    ``power`` given as a pair (lo, hi) is drawn for each path, log-uniformly, rounded: the
+    higher the power, the closer its optimum is to the minimax path, and the slower its
+    descent is to get there."""
     steps = check_int(steps, "steps", 1)
-    power = check_int(power, "power (of the norm of the turns)", 2)
+    lo_p, hi_p = int_range(power, "power (of the norm of the turns)", 2)
     Y = np.atleast_2d(np.asarray(X, dtype=float))
     n, m = Y.shape
     span = float(np.max(np.asarray(problem.xu) - np.asarray(problem.xl)))
     shrink = random_state.uniform(0.0, margin, n) * span
     width = np.exp(random_state.uniform(np.log(tube[0]), np.log(tube[1]), n)) * span
     k = random_state.integers(1, steps + 1, size=n)
+    if lo_p < hi_p:
+        drawn = np.exp2(random_state.uniform(np.log2(lo_p), np.log2(hi_p), n))
+        exponent = np.round(drawn).astype(np.int64) - 1
+    else:
+        exponent = np.full(n, lo_p - 1, dtype=np.int64)
     P = _packed(intervals)
     idx = _interval_index(Y, P.lo, P.hi, P.start)
     return _evened_turns(Y, idx, P.lo, P.hi, P.start, np.asarray(problem.xl, dtype=float),
                          np.asarray(problem.xu, dtype=float), np.diff(problem.all_x),
-                         shrink, width, k, step * span, decay, power - 1)
+                         shrink, width, k, step * span, decay, exponent)
+
+
+@cached_njit(nogil=True, inline="always")
+def _atan(x):  # pragma: no cover - compiled
+    """arctan(x) as Cephes computes it (within an ulp): inlined, it is a quarter of the
+    evened descent's time cheaper than the library call."""
+    neg = x < 0.0
+    a = -x if neg else x
+    y, tail = 0.0, 0.0
+    if a > 2.41421356237309504880:  # tan(3 pi / 8)
+        y, tail, a = 1.5707963267948966, 6.123233995736765886130e-17, -1.0 / a
+    elif a > 0.66:
+        y, tail, a = 0.7853981633974483, 3.061616997868382943065e-17, (a - 1.0) / (a + 1.0)
+    z = a * a
+    p = ((((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z
+           - 7.500855792314704667340e1) * z - 1.228866684490136173410e2) * z
+         - 6.485021904942025371773e1)
+    q = (((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z
+           + 4.328810604912902668951e2) * z + 4.853903996359136964868e2) * z
+         + 1.945506571482613964425e2)
+    y += a * (z * p / q) + a + tail
+    return -y if neg else y
 
 
 # long: one compiled pass per path (its box, the descent, the smoothest point), kept whole
@@ -257,8 +296,8 @@ def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
 def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step, decay,
                   power):  # pragma: no cover - compiled
     """The descent of :func:`evened_turns`: ``k[r]`` normalised gradient steps of length
-    ``step`` * ``decay``^i on sum |turn / largest|^(power + 1), projected on each waypoint's box
-    (``power`` is the exponent of the gradient's weights)."""
+    ``step`` * ``decay``^i on sum |turn / largest|^(power[r] + 1), projected on each
+    waypoint's box (``power`` (n,) holds the exponents of the gradient's weights)."""
     n, m = Y.shape
     out = Y.copy()
     L = np.empty(m)
@@ -281,9 +320,10 @@ def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step, deca
             H[d] = max(min(b, v + tube[r]), v)
             y[d + 1] = v
         best = np.inf
+        length = step  # step * decay ** it
         for it in range(k[r] + 1):
             for s in range(m + 1):
-                th[s] = np.arctan2(y[s + 1] - y[s], dx[s])
+                th[s] = _atan((y[s + 1] - y[s]) / dx[s])  # dx > 0: the heading
             big = 1e-12
             for s in range(m + 1):
                 tau = th[s] - (th[s - 1] if s > 0 else 0.0)
@@ -297,7 +337,7 @@ def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step, deca
                 break
             for s in range(m + 1):  # |u|^power sign(u), power a whole number
                 u = w[s] / big
-                base, acc, bits = abs(u), 1.0, power
+                base, acc, bits = abs(u), 1.0, power[r]
                 while bits > 0:
                     if bits & 1:
                         acc *= base
@@ -316,7 +356,8 @@ def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step, deca
                 norm += g[d] * g[d]
             if norm <= 0.0:
                 break
-            h = step * decay ** it / np.sqrt(norm)
+            h = length / np.sqrt(norm)
+            length *= decay
             for d in range(m):
                 y[d + 1] = min(max(y[d + 1] - h * g[d], L[d]), H[d])
     return out
@@ -364,7 +405,8 @@ def _fit_projection(x: tuple[float, ...], k: int) -> np.ndarray | None:
 
 
 def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
-                        random_state: np.random.Generator, probe: float = 1e-3) -> np.ndarray:
+                        random_state: np.random.Generator, probe: float = 1e-3,
+                        fine: float = 0.0, finest: float = 1e-3) -> np.ndarray:
     """Each path's bottleneck segment (the one nearest to an obstacle, the walls included
     when they count) moved away from it: its free ends (not S or T) shift together along
     their lines, to the side on which a small probe shift gives the segment more
@@ -373,7 +415,9 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
     the middle of their intervals can still have a segment that cuts an obstacle's corner
     between two lines. Reads the map's geometry (the clearance of m + 3 segments per path,
     as :meth:`~pymoo_hmobbpso.model.PathModel.segment_collisions_and_clearance` gives it),
-    not the problem's evaluations; one compiled pass over the paths."""
+    not the problem's evaluations; one compiled pass over the paths. With probability
+    ``fine`` a path's share is log-uniform in [``finest``, 1) instead of uniform in
+    (0, 1): mostly small steps, for the precision a converged front needs."""
     from pymoo_hmobbpso.geometry import _kernel_args, _walls_arg
     from pymoo_hmobbpso.swarm._mapkernels import away
 
@@ -381,6 +425,9 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
     n, m = Y.shape
     h = probe * float(np.mean(problem.xu - problem.xl))
     tie, share = random_state.random(n), random_state.random(n)
+    if fine > 0.0:
+        small = random_state.random(n) < fine
+        share = np.where(small, finest ** (1.0 - share), share)
     P = _packed(intervals)
     sc = problem.scenario
     frame = tuple(np.asarray(v, dtype=float) for v in (
