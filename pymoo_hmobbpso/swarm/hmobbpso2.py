@@ -346,6 +346,7 @@ class HMOBBPSO2(Algorithm):
         with the exact planners' paths) or a pymoo ``Sampling``.
     """
 
+    # long: one check per parameter, in the order of the signature
     def __init__(
         self,
         pop_size: int = 50,
@@ -656,17 +657,8 @@ class HMOBBPSO2(Algorithm):
                 shifted.append(p + start)
                 start += len(S)
             rows = np.concatenate(shifted)
-            done = self.progress()  # finer moves as the run goes on
-            first, last = self.even_steps
             L, _ = path_moves(np.vstack(sources), 0, self.xl, self.xu, rng, *extra,
-                              origin=rows, unblock=self.unblock_moves if n_pb else 0.0,
-                              fit=self.fit_moves,
-                              clip=self.clip_moves if len(self._feasible) else 0.0,
-                              even=self.even_moves if len(self._feasible) else 0.0,
-                              even_steps=int(round(first + done * (last - first))),
-                              even_power=self.even_power,
-                              away_fine=done if self.away_fine > 0.0 else 0.0,
-                              away_finest=self.away_fine)
+                              origin=rows, **self._move_settings(bool(n_pb)))
             parts.append(L)
             who = np.full(len(rows), -1)
             if n_pb:  # moves of personal bests remember whose
@@ -675,6 +667,21 @@ class HMOBBPSO2(Algorithm):
         if len(parts) == 1:  # one block of candidates (no blends)
             return parts[0], origin[0]
         return np.vstack(parts), np.concatenate(origin)
+
+    def _move_settings(self, from_pbest: bool) -> dict:
+        """This generation's shares and settings of the targeted path moves: unblocking for
+        moves of personal bests, the smoothness moves once a collision-free path is known,
+        longer descents and finer bottleneck steps as the run goes on."""
+        known = len(self._feasible) > 0
+        done = self.progress()
+        first, last = self.even_steps
+        return {"unblock": self.unblock_moves if from_pbest else 0.0, "fit": self.fit_moves,
+                "clip": self.clip_moves if known else 0.0,
+                "even": self.even_moves if known else 0.0,
+                "even_steps": int(round(first + done * (last - first))),
+                "even_power": self.even_power,
+                "away_fine": done if self.away_fine > 0.0 else 0.0,
+                "away_finest": self.away_fine}
 
     def _improve_personal_best(self, origin: np.ndarray, cand: _Set) -> None:
         """A move of a personal best replaces it when it dominates it (IV.B's rule)."""
