@@ -45,6 +45,8 @@ def int_range(value: Any, what: str, minimum: int | None = None,
         if lo > hi:
             raise error(f"{what} must be a pair (lo, hi) with lo <= hi, got {value!r}")
         return lo, hi
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise error(f"{what} must be an integer or a pair (lo, hi) of them, got {value!r}")
     v = check_int(value, what, minimum, error)
     return v, v
 

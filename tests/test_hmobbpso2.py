@@ -163,6 +163,8 @@ def test_planner_seeding_puts_the_exact_extremes_in_the_front(exp1):
     ({"even_steps": (250, 80)}, "even_steps must be a pair \\(lo, hi\\) with lo <= hi"),
     ({"even_steps": (80, 160, 250)}, "even_steps must be an integer or a pair"),
     ({"even_power": (1, 16)}, "even_power must be an integer >= 2"),
+    ({"even_power": 2.5}, "even_power must be an integer or a pair"),
+    ({"even_steps": "80"}, "even_steps must be an integer or a pair"),
     ({"away_fine": 1.0}, "away_fine must be a number in"),
     ({"archive_truncation": "random"}, "unknown archive_truncation 'random'"),
     ({"sampling": "grid"}, "sampling must be"),
