@@ -42,12 +42,12 @@ from pymoo_hmobbpso.swarm.pathmoves import PathSampling  # noqa: E402
 #: row name -> (label, HMOBBPSO2 keyword arguments, or None for the paper's class)
 #: the bare-bones update of the paper (eq. 13), which HMOBBPSO2 used before the leader rows
 EQ13 = dict(p_gauss=0.5, p_leader=0.0)
-#: HMOBBPSO2's defaults before the evened turns: no evened turns, 0.4 N path moves, an
-#: archive of 100 cut by crowding, 10 N initial samples not snapped off the obstacles (the
-#: older rows)
 #: HMOBBPSO2's evened descents and bottleneck moves before the finer ones: 80 steps at
 #: most, the 16-norm, uniform bottleneck steps (every row before "epower")
 FORMER = dict(even_steps=80, even_power=16, away_fine=0.0)
+#: HMOBBPSO2's defaults before the evened turns: no evened turns, 0.4 N path moves, an
+#: archive of 100 cut by crowding, 10 N initial samples not snapped off the obstacles (the
+#: older rows)
 CLIP = dict(even_moves=0.0, local_moves=0.4, archive_size=100, init_samples=10.0,
             sampling=PathSampling(), archive_truncation="crowding", **FORMER)
 #: HMOBBPSO2 before the route mechanisms and the leader rows: what the older rows start from

@@ -35,20 +35,22 @@ def check_int(value: Any, what: str, minimum: int | None = None,
 
 
 def int_range(value: Any, what: str, minimum: int | None = None,
-              error: Error = HMOBBPSOError) -> tuple[int, int]:
+              maximum: int | None = None, error: Error = HMOBBPSOError) -> tuple[int, int]:
     """``value`` (an integer, or a pair lo <= hi of them) as the pair (lo, hi); each at
-    least ``minimum`` if given."""
+    least ``minimum`` and at most ``maximum`` if given."""
     if isinstance(value, (tuple, list)):
         if len(value) != 2:
             raise error(f"{what} must be an integer or a pair (lo, hi) of them, got {value!r}")
-        lo, hi = (check_int(v, what, minimum, error) for v in value)
-        if lo > hi:
+        pair = tuple(check_int(v, what, minimum, error) for v in value)
+        if pair[0] > pair[1]:
             raise error(f"{what} must be a pair (lo, hi) with lo <= hi, got {value!r}")
-        return lo, hi
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+    elif isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise error(f"{what} must be an integer or a pair (lo, hi) of them, got {value!r}")
-    v = check_int(value, what, minimum, error)
-    return v, v
+    else:
+        pair = (check_int(value, what, minimum, error),) * 2
+    if maximum is not None and pair[1] > maximum:
+        raise error(f"{what} must be at most {maximum}, got {value!r}")
+    return pair[0], pair[1]
 
 
 def _interval(low: float, high: float, low_open: bool, high_open: bool) -> str:

@@ -161,7 +161,7 @@ def plan(scenario: Scenario, seed: int = 1, time_limit: float | None = None, *,
         Seed of both swarm runs; with ``time_limit=None`` the result repeats exactly.
     time_limit
         Seconds (wall clock) the two swarm runs may take together, split 40 % / 25 % of the
-        limit; each also stops at ``n_eval`` evaluations. The reference routes and the
+        limit (``n_eval`` does not apply then). The reference routes and the
         refinement come on top (usually well under a second and a few seconds). None: each
         swarm runs exactly ``n_eval`` evaluations.
     algorithm

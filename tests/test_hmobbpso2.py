@@ -166,6 +166,8 @@ def test_planner_seeding_puts_the_exact_extremes_in_the_front(exp1):
     ({"even_power": 2.5}, "even_power must be an integer or a pair"),
     ({"even_steps": "80"}, "even_steps must be an integer or a pair"),
     ({"away_fine": 1.0}, "away_fine must be a number in"),
+    ({"even_power": (16, 2**70)}, "even_power must be at most 65536"),
+    ({"even_steps": (80, 10**9)}, "even_steps must be at most 1000000"),
     ({"archive_truncation": "random"}, "unknown archive_truncation 'random'"),
     ({"sampling": "grid"}, "sampling must be"),
     ({"local_source": "x"}, "unknown local_source"),

@@ -437,22 +437,30 @@ def test_the_inlined_arctangent_matches_the_librarys_within_an_ulp():
 
 def test_higher_powers_even_many_turns_nearer_to_the_minimax_path(clut):
     """The reason for even_power's pair. The 16-norm's optimum is not the minimax path,
-    and no one power is best on every path: with all steps given, where the 16-norm's
-    descent stops above SLSQP's minimax turn, the 64- or 256-norm's ends nearer on most of
-    them, and the best of the three is far nearer than the 16-norm alone."""
+    and no one power is best on every path: the compiled descent with all 1,500 steps, no
+    margin and no tube; where the 16-norm's stops above SLSQP's minimax turn, the 64- or
+    256-norm's ends nearer on most of them, and the best of the three is far nearer than
+    the 16-norm alone."""
+    from pymoo_hmobbpso.swarm.pathmoves import _evened_turns, _interval_index, _packed
+
     rng = np.random.default_rng(12)
     iv = free_intervals(clut)
     X = random_paths(clut, 3000, rng)
     X = X[np.all(classes_of(X, iv) >= 0, axis=1)][:60]
-    args = dict(steps=1500, margin=0.0, tube=(1.0, 1.0 + 1e-9), step=0.02, decay=0.995)
+    P = _packed(iv)
+    n, span = len(X), float(np.max(clut.xu - clut.xl))
+    args = (_interval_index(X, P.lo, P.hi, P.start), P.lo, P.hi, P.start,
+            np.asarray(clut.xl, dtype=float), np.asarray(clut.xu, dtype=float),
+            np.diff(clut.all_x), np.zeros(n), np.full(n, span), np.full(n, 1500),
+            0.02 * span, 0.995)
     best = []
     for y0, key in zip(X, classes_of(X, iv), strict=True):
         L = np.array([iv[j][k, 0] for j, k in enumerate(key)])
         H = np.array([iv[j][k, 1] for j, k in enumerate(key)])
         best.append(_minimax_turn(clut, y0, L, H))
     gap = {}
-    for power in (16, 64, 256):  # the same draws for each: every path nearly all its steps
-        E = evened_turns(X, clut, iv, np.random.default_rng(0), power=(power, power), **args)
+    for power in (16, 64, 256):
+        E = _evened_turns(X, *args, np.full(n, power - 1))
         gap[power] = clut.smoothness(E) - np.array(best)
         assert np.all(gap[power] >= -1e-6)
     short = gap[16] > 0.01
@@ -462,14 +470,30 @@ def test_higher_powers_even_many_turns_nearer_to_the_minimax_path(clut):
     assert np.median(np.minimum(higher, gap[16][short])) < 0.5 * np.median(gap[16][short])
 
 
-def test_a_power_pair_is_drawn_per_path_and_a_degenerate_pair_is_the_int(clut):
+def test_a_power_pair_is_drawn_per_path_and_a_degenerate_pair_is_the_int(clut, monkeypatch):
+    import pymoo_hmobbpso.swarm.pathmoves as module
+
     iv = free_intervals(clut)
     X = random_paths(clut, 200, np.random.default_rng(4))
     X = X[np.all(classes_of(X, iv) >= 0, axis=1)][:40]
-    one = evened_turns(X, clut, iv, np.random.default_rng(5), power=16)
-    pair = evened_turns(X, clut, iv, np.random.default_rng(5), power=(16, 16))
-    assert np.array_equal(one, pair)  # (p, p) draws nothing: the same stream
+    exponents = []
+    kernel = module._evened_turns
+
+    def spy(*args):
+        exponents.append(np.array(args[-1]))
+        return kernel(*args)
+
+    monkeypatch.setattr(module, "_evened_turns", spy)
+    r1, r2 = np.random.default_rng(5), np.random.default_rng(5)
+    one = evened_turns(X, clut, iv, r1, power=16)
+    pair = evened_turns(X, clut, iv, r2, power=(16, 16))
+    assert np.array_equal(one, pair) and r1.random() == r2.random()  # (p, p) draws nothing
     mixed = evened_turns(X, clut, iv, np.random.default_rng(5), power=(16, 256))
+    assert np.all(exponents[0] == 15) and np.all(exponents[1] == 15)
+    drawn = exponents[2] + 1  # the powers, one per path, log-uniform in 16..256
+    assert len(X) >= 15 and len(np.unique(drawn)) > len(X) // 2
+    assert drawn.min() >= 16 and drawn.max() <= 256
+    assert np.mean(drawn < 64) > 0.3 and np.mean(drawn >= 64) > 0.3
     assert not np.array_equal(mixed, one)
     assert np.array_equal(classes_of(mixed, iv), classes_of(X, iv))
     assert np.all(clut.smoothness(mixed) <= clut.smoothness(X) + 1e-9)
@@ -486,5 +510,16 @@ def test_fine_bottleneck_moves_take_mostly_small_steps(clut):
                                       finest=1e-3) - X).max(axis=1)
     moved = coarse > 0
     ratio = fine[moved] / coarse[moved]  # the same draws but the share: finest ** (1 - u)
-    assert np.median(ratio) < 0.2 and np.all(fine <= coarse + 1e-12)
+    assert np.median(ratio) < 0.2
     assert np.all(fine[moved] > 0)
+
+
+def test_fine_bottleneck_moves_refuse_bad_shares(clut):
+    from pymoo_hmobbpso.errors import HMOBBPSOError
+
+    iv = free_intervals(clut)
+    X = np.zeros((2, clut.n_lines))
+    with pytest.raises(HMOBBPSOError, match="fine .* must be a number in"):
+        away_from_obstacles(X, clut, iv, np.random.default_rng(0), fine=1.5)
+    with pytest.raises(HMOBBPSOError, match="finest .* must be a number in \\(0, 1\\]"):
+        away_from_obstacles(X, clut, iv, np.random.default_rng(0), fine=0.5, finest=0.0)

@@ -302,17 +302,20 @@ class HMOBBPSO2(Algorithm):
         (``pathmoves.evened_turns``; default 0.4), once a collision-free path is known.
     even_steps
         The evened descent's most steps (each move takes a random number up to it): an
-        int, or a pair (first, last) that grows linearly with the share of the run done
-        (default (80, 250): short descents while the front moves, long ones for the
-        precision a converged front needs; a constant 80 was the former default).
+        int, or a pair (lo, hi) that grows linearly from lo to hi with the share of the run
+        done (default (80, 250): short descents while the front moves, long ones for the
+        precision a converged front needs; a constant 80 was the former default). The share
+        comes from an ``n_gen`` or ``n_eval`` termination; without one (a time limit, or
+        pymoo's default termination) it stays 0, and so does this schedule.
     even_power
         The power of the norm of the turns the evened descent follows: an int, or a pair
         (lo, hi) drawn log-uniformly for each move (default (16, 256): the higher, the
         nearer the minimax path; 16 was the former default).
     away_fine
-        Late in the run, finer bottleneck moves: with probability equal to the share of the
-        run done, a move's step is a share of the room that is log-uniform in
-        [``away_fine``, 1) instead of uniform (default 1e-3; 0 switches it off).
+        Finer bottleneck moves as the run goes on: with probability equal to the share of
+        the run done (as for ``even_steps``), a move's step is a share of the room that is
+        log-uniform in [``away_fine``, 1) instead of uniform in [0, 1) (default 1e-3; 0
+        switches it off).
 
     The shares of the targeted moves are drawn one after the other for each candidate, a
     later one replacing an earlier one (centres, bottleneck, fitted curve, clipped turns,
@@ -414,8 +417,8 @@ class HMOBBPSO2(Algorithm):
         self.fit_moves = check_probability(fit_moves, "fit_moves")
         self.clip_moves = check_probability(clip_moves, "clip_moves")
         self.even_moves = check_probability(even_moves, "even_moves")
-        self.even_steps = int_range(even_steps, "even_steps", 1)
-        self.even_power = int_range(even_power, "even_power", 2)
+        self.even_steps = int_range(even_steps, "even_steps", 1, 10**6)
+        self.even_power = int_range(even_power, "even_power", 2, 2**16)
         self.away_fine = check_float(away_fine, "away_fine", 0.0, 1.0, high_open=True)
         self.class_moves = check_probability(class_moves, "class_moves")
         self.sparse_moves = bool(sparse_moves)

@@ -26,7 +26,7 @@ from functools import lru_cache
 import numpy as np
 from pymoo.core.sampling import Sampling
 
-from pymoo_hmobbpso.checks import check_int, int_range
+from pymoo_hmobbpso.checks import check_float, check_int, check_probability, int_range
 from pymoo_hmobbpso.compiled import cached_njit
 
 __all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_paths",
@@ -250,7 +250,7 @@ def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
     higher the power, the closer its optimum is to the minimax path, and the slower its
     descent is to get there."""
     steps = check_int(steps, "steps", 1)
-    lo_p, hi_p = int_range(power, "power (of the norm of the turns)", 2)
+    lo_p, hi_p = int_range(power, "power (of the norm of the turns)", 2, 2**16)
     Y = np.atleast_2d(np.asarray(X, dtype=float))
     n, m = Y.shape
     span = float(np.max(np.asarray(problem.xu) - np.asarray(problem.xl)))
@@ -417,15 +417,18 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
     as :meth:`~pymoo_hmobbpso.model.PathModel.segment_collisions_and_clearance` gives it),
     not the problem's evaluations; one compiled pass over the paths. With probability
     ``fine`` a path's share is log-uniform in [``finest``, 1) instead of uniform in
-    (0, 1): mostly small steps, for the precision a converged front needs."""
+    [0, 1): mostly small steps, for the precision a converged front needs."""
     from pymoo_hmobbpso.geometry import _kernel_args, _walls_arg
     from pymoo_hmobbpso.swarm._mapkernels import away
 
     Y = np.array(X, dtype=float)
     n, m = Y.shape
     h = probe * float(np.mean(problem.xu - problem.xl))
+    fine = check_probability(fine, "fine (the probability of a fine step)")
     tie, share = random_state.random(n), random_state.random(n)
     if fine > 0.0:
+        finest = check_float(finest, "finest (the smallest fine share)", 0.0, 1.0,
+                             low_open=True)
         small = random_state.random(n) < fine
         share = np.where(small, finest ** (1.0 - share), share)
     P = _packed(intervals)
