@@ -228,22 +228,29 @@ def test_evened_turns_keep_their_free_intervals_and_never_roughen(clut):
     assert np.all(s1 <= s0 + 1e-9) and np.mean(s1 < 0.95 * s0) > 0.5
 
 
+def _full_descent(problem, X, iv, steps, decay, power):
+    """The compiled descent of every path of X with all ``steps`` steps of 0.02 * decay^i
+    of the extent, no margin, no tube and the norm's ``power``."""
+    from pymoo_hmobbpso.swarm.pathmoves import _evened_turns, _interval_index, _packed
+
+    P = _packed(iv)
+    n, span = len(X), float(np.max(problem.xu - problem.xl))
+    return _evened_turns(X, _interval_index(X, P.lo, P.hi, P.start), P.lo, P.hi, P.start,
+                         np.asarray(problem.xl, dtype=float),
+                         np.asarray(problem.xu, dtype=float), np.diff(problem.all_x),
+                         np.zeros(n), np.full(n, span), np.full(n, steps), 0.02 * span,
+                         decay, np.full(n, power - 1))
+
+
 def test_the_evened_turns_descent_reaches_slsqps_minimax_turn_in_the_same_boxes(clut):
     """The compiled descent itself, every path given all its steps, no margin, no tube and
     a slow decay: the largest turn of the best path in each path's boxes (its free
     intervals), against SLSQP on the epigraph; never below it, and nearly always at it."""
-    from pymoo_hmobbpso.swarm.pathmoves import _evened_turns, _interval_index, _packed
-
     rng = np.random.default_rng(12)
     iv = free_intervals(clut)
     X = random_paths(clut, 1000, rng)
     X = X[np.all(classes_of(X, iv) >= 0, axis=1)][:30]
-    P = _packed(iv)
-    n, span = len(X), float(np.max(clut.xu - clut.xl))
-    full = _evened_turns(X, _interval_index(X, P.lo, P.hi, P.start), P.lo, P.hi, P.start,
-                         np.asarray(clut.xl, dtype=float), np.asarray(clut.xu, dtype=float),
-                         np.diff(clut.all_x), np.zeros(n), np.full(n, span),
-                         np.full(n, 2000), 0.02 * span, 0.998, np.full(n, 15))
+    full = _full_descent(clut, X, iv, 2000, 0.998, 16)
     close = 0
     for y0, y1, key in zip(X, full, classes_of(X, iv), strict=True):
         L = np.array([iv[j][k, 0] for j, k in enumerate(key)])
@@ -441,18 +448,10 @@ def test_higher_powers_even_many_turns_nearer_to_the_minimax_path(clut):
     margin and no tube; where the 16-norm's stops above SLSQP's minimax turn, the 64- or
     256-norm's ends nearer on most of them, and the best of the three is far nearer than
     the 16-norm alone."""
-    from pymoo_hmobbpso.swarm.pathmoves import _evened_turns, _interval_index, _packed
-
     rng = np.random.default_rng(12)
     iv = free_intervals(clut)
     X = random_paths(clut, 3000, rng)
     X = X[np.all(classes_of(X, iv) >= 0, axis=1)][:60]
-    P = _packed(iv)
-    n, span = len(X), float(np.max(clut.xu - clut.xl))
-    args = (_interval_index(X, P.lo, P.hi, P.start), P.lo, P.hi, P.start,
-            np.asarray(clut.xl, dtype=float), np.asarray(clut.xu, dtype=float),
-            np.diff(clut.all_x), np.zeros(n), np.full(n, span), np.full(n, 1500),
-            0.02 * span, 0.995)
     best = []
     for y0, key in zip(X, classes_of(X, iv), strict=True):
         L = np.array([iv[j][k, 0] for j, k in enumerate(key)])
@@ -460,7 +459,7 @@ def test_higher_powers_even_many_turns_nearer_to_the_minimax_path(clut):
         best.append(_minimax_turn(clut, y0, L, H))
     gap = {}
     for power in (16, 64, 256):
-        E = _evened_turns(X, *args, np.full(n, power - 1))
+        E = _full_descent(clut, X, iv, 1500, 0.995, power)
         gap[power] = clut.smoothness(E) - np.array(best)
         assert np.all(gap[power] >= -1e-6)
     short = gap[16] > 0.01
