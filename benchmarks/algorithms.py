@@ -22,16 +22,19 @@ feasible solution scores 0 and no length.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 from pymoo.optimize import minimize
 
-from pymoo_hmobbpso.indicators import normalised_hv
-from pymoo_hmobbpso.problem import PathPlanning
-from pymoo_hmobbpso.registry import DISPLAY_NAMES, SWARMS, VARIANTS, make_algorithm
-from pymoo_hmobbpso.scenario import Scenario
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout's package
+from pymoo_hmobbpso.indicators import normalised_hv  # noqa: E402
+from pymoo_hmobbpso.problem import PathPlanning  # noqa: E402
+from pymoo_hmobbpso.registry import DISPLAY_NAMES, SWARMS, VARIANTS, make_algorithm  # noqa: E402
+from pymoo_hmobbpso.scenario import Scenario  # noqa: E402
 
 
 def timed_run(problem, algorithm, termination, seed):

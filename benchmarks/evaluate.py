@@ -27,13 +27,16 @@ build its PathPlanning (convex parts included).
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import shapely
 
-from pymoo_hmobbpso import PathPlanning, Scenario
-from pymoo_hmobbpso.geometry import TOUCH_TOL
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout's package
+from pymoo_hmobbpso import PathPlanning, Scenario  # noqa: E402
+from pymoo_hmobbpso.geometry import TOUCH_TOL  # noqa: E402
 
 
 def ours(pb: PathPlanning, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

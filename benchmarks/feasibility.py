@@ -17,17 +17,20 @@ segment with the obstacles the robot centre must avoid), independently of the ke
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 import shapely
 from pymoo.optimize import minimize
 
-from pymoo_hmobbpso.problem import PathPlanning
-from pymoo_hmobbpso.registry import SWARMS, VARIANTS, make_algorithm
-from pymoo_hmobbpso.scenario import Scenario
-from pymoo_hmobbpso.swarm.engine import NoFeasibleSolutionWarning
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout's package
+from pymoo_hmobbpso.problem import PathPlanning  # noqa: E402
+from pymoo_hmobbpso.registry import SWARMS, VARIANTS, make_algorithm  # noqa: E402
+from pymoo_hmobbpso.scenario import Scenario  # noqa: E402
+from pymoo_hmobbpso.swarm.engine import NoFeasibleSolutionWarning  # noqa: E402
 
 
 def verified_collision_free(problem: PathPlanning, X: np.ndarray) -> bool:

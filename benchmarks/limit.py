@@ -31,9 +31,10 @@ from pathlib import Path
 import numpy as np
 import shapely
 
-from pymoo_hmobbpso import Scenario, plan
-from pymoo_hmobbpso.errors import NoPathError
-from pymoo_hmobbpso.planners import shortest_path
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout's package
+from pymoo_hmobbpso import Scenario, plan  # noqa: E402
+from pymoo_hmobbpso.errors import NoPathError  # noqa: E402
+from pymoo_hmobbpso.planners import shortest_path  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"

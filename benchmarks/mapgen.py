@@ -27,8 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
-from pymoo_hmobbpso.errors import HMOBBPSOError
-from pymoo_hmobbpso.scenario import Scenario
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout's package
+from pymoo_hmobbpso.errors import HMOBBPSOError  # noqa: E402
+from pymoo_hmobbpso.scenario import Scenario  # noqa: E402
 
 KINDS = ("clutter", "slalom", "utrap", "door")
 

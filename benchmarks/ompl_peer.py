@@ -58,9 +58,10 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString
 
-from pymoo_hmobbpso import PathPlanning, Scenario
-from pymoo_hmobbpso.geometry import TOUCH_TOL, path_collisions_and_clearance
-from pymoo_hmobbpso.planners import NoPathError, shortest_path
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout's package
+from pymoo_hmobbpso import PathPlanning, Scenario  # noqa: E402
+from pymoo_hmobbpso.geometry import TOUCH_TOL, path_collisions_and_clearance  # noqa: E402
+from pymoo_hmobbpso.planners import NoPathError, shortest_path  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"

@@ -44,6 +44,7 @@ import argparse
 import json
 import math
 import os
+import sys
 import time
 import warnings
 from collections.abc import Callable
@@ -55,8 +56,9 @@ from pymoo.core.algorithm import Algorithm
 from pymoo.indicators.hv import HV
 from pymoo.optimize import minimize
 
-from pymoo_hmobbpso.indicators import additive_epsilon, front_quality
-from pymoo_hmobbpso.planners import (
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout's package
+from pymoo_hmobbpso.indicators import additive_epsilon, front_quality  # noqa: E402
+from pymoo_hmobbpso.planners import (  # noqa: E402
     DEFAULT_RESOLUTION,
     FRONT_RESOLUTION,
     NoPathError,
@@ -66,8 +68,8 @@ from pymoo_hmobbpso.planners import (
     shortest_encoded_path,
     shortest_path,
 )
-from pymoo_hmobbpso.problem import PathPlanning
-from pymoo_hmobbpso.scenario import Scenario
+from pymoo_hmobbpso.problem import PathPlanning  # noqa: E402
+from pymoo_hmobbpso.scenario import Scenario  # noqa: E402
 
 REF = 1.1
 POP = 50

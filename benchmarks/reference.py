@@ -25,16 +25,17 @@ import numpy as np
 from pymoo.indicators.hv import HV
 from pymoo.optimize import minimize
 
-from pymoo_hmobbpso.planners import (
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout's package
+from pymoo_hmobbpso.planners import (  # noqa: E402
     NoPathError,
     PlannerSampling,
     safest_encoded_path,
     shortest_encoded_path,
     tradeoff_encoded_paths,
 )
-from pymoo_hmobbpso.problem import PathPlanning
-from pymoo_hmobbpso.scenario import Scenario
-from pymoo_hmobbpso.swarm.domination import non_dominated, unique_rows
+from pymoo_hmobbpso.problem import PathPlanning  # noqa: E402
+from pymoo_hmobbpso.scenario import Scenario  # noqa: E402
+from pymoo_hmobbpso.swarm.domination import non_dominated, unique_rows  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 STORE = RESULTS / "reference_fronts.json"

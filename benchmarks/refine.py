@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 import warnings
 from pathlib import Path
@@ -30,9 +31,10 @@ from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.indicators.hv import HV
 from pymoo.optimize import minimize
 
-from pymoo_hmobbpso import HMOBBPSO, PathPlanning, Scenario
-from pymoo_hmobbpso.planners import NoPathError, shortest_path
-from pymoo_hmobbpso.postprocess import refine_front
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout's package
+from pymoo_hmobbpso import HMOBBPSO, PathPlanning, Scenario  # noqa: E402
+from pymoo_hmobbpso.planners import NoPathError, shortest_path  # noqa: E402
+from pymoo_hmobbpso.postprocess import refine_front  # noqa: E402
 
 ALGORITHMS = {"HMOBBPSO": lambda: HMOBBPSO(pop_size=50), "NSGA-II": lambda: NSGA2(pop_size=50)}
 RESULTS = Path(__file__).resolve().parent / "results"

@@ -116,3 +116,34 @@ def test_library_functions_are_short_or_say_why():
                 if not lines[top - 2].strip().startswith("# long:"):
                     too_long.append(f"{path.relative_to(PACKAGE)}:{node.lineno} {node.name}")
     assert not too_long
+
+
+def _checkout_first(path: Path) -> bool:
+    """True when the file's module-level statements put its checkout on sys.path before
+    its first module-level import of the package or of ``benchmarks`` (or import neither)."""
+    for node in ast.parse(path.read_text(encoding="utf-8")).body:
+        if isinstance(node, ast.Expr) and "sys.path.insert(0" in ast.unparse(node):
+            return True
+        names = [node.module or ""] if isinstance(node, ast.ImportFrom) else \
+            [a.name for a in node.names] if isinstance(node, ast.Import) else []
+        if any(n.split(".")[0] in ("pymoo_hmobbpso", "benchmarks") for n in names):
+            return False
+    return True
+
+
+def test_benchmark_scripts_measure_their_own_checkout():
+    """``python benchmarks/X.py`` puts ``benchmarks/`` first on sys.path, not the checkout:
+    without its own insert a script would import an installed package, perhaps another
+    checkout's, and measure that code."""
+    scripts = [p for p in (PACKAGE.parent / "benchmarks").glob("*.py")
+               if '__name__ == "__main__"' in p.read_text(encoding="utf-8")]
+    assert len(scripts) >= 8
+    assert [p.name for p in scripts if not _checkout_first(p)] == []
+
+
+def test_the_checkout_check_sees_a_late_insert(tmp_path):
+    late = tmp_path / "late.py"
+    late.write_text("import sys\nfrom pymoo_hmobbpso import x\nsys.path.insert(0, '.')\n")
+    early = tmp_path / "early.py"
+    early.write_text("import sys\nsys.path.insert(0, '.')\nfrom pymoo_hmobbpso import x\n")
+    assert not _checkout_first(late) and _checkout_first(early)
