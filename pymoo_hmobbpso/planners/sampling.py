@@ -71,7 +71,9 @@ class PlannerSampling(Sampling):
         self.fill_resolution = 0 if fill_resolution == 0 else _check_resolution(
             fill_resolution)
 
-    def _count(self, n_samples: int) -> int:
+    def n_rows(self, n_samples: int) -> int:
+        """How many planner rows a sample of ``n_samples`` gets (``n_seeds`` as a count or
+        a share, at most ``n_samples``); the rest are smooth random paths."""
         if isinstance(self.n_seeds, (float, np.floating)):
             return min(n_samples, int(round(self.n_seeds * n_samples)))
         return min(n_samples, int(self.n_seeds))
@@ -153,7 +155,7 @@ class PlannerSampling(Sampling):
         return [X[i] for i in _greedy_hv(F, k)]
 
     def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
-        k = self._count(n_samples)
+        k = self.n_rows(n_samples)
         S = np.zeros((0, problem.n_var))
         if k > 0:
             try:

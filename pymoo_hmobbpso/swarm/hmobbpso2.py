@@ -533,7 +533,7 @@ class HMOBBPSO2(Algorithm):
         if n_init > self.pop_size:  # the extra samples: planner seeds only in the swarm's N
             extra = self.sampling
             if _planners_seed(self.sampling):  # the finer lattice's front, then random paths
-                if self.sampling._count(self.pop_size):  # no planner rows with n_seeds=0
+                if self.sampling.n_rows(self.pop_size):  # no planner rows with n_seeds=0
                     X = np.vstack([X, self.sampling.fill(self.problem, n_init - len(X))])
                 extra = _paths()
             if n_init > len(X):  # a sampling may give fewer rows than asked: fill up
