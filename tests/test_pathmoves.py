@@ -239,7 +239,7 @@ def _full_descent(problem, X, iv, steps, decay, power):
                          np.asarray(problem.xl, dtype=float),
                          np.asarray(problem.xu, dtype=float), np.diff(problem.all_x),
                          np.zeros(n), np.full(n, span), np.full(n, steps), 0.02 * span,
-                         decay, np.full(n, power - 1))
+                         decay, np.full(n, power - 1), np.zeros(X.shape, dtype=np.int8))
 
 
 def test_the_evened_turns_descent_reaches_slsqps_minimax_turn_in_the_same_boxes(clut):
@@ -479,7 +479,7 @@ def test_a_power_pair_is_drawn_per_path_and_a_degenerate_pair_is_the_int(clut, m
     kernel = module._evened_turns
 
     def spy(*args):
-        exponents.append(np.array(args[-1]))
+        exponents.append(np.array(args[-2]))
         return kernel(*args)
 
     monkeypatch.setattr(module, "_evened_turns", spy)

@@ -311,11 +311,22 @@ class HMOBBPSO2(Algorithm):
         The power of the norm of the turns the evened descent follows: an int, or a pair
         (lo, hi) drawn log-uniformly for each move (default (16, 256): the higher, the
         nearer the minimax path; 16 was the former default).
+    even_guard
+        Share of the evened descents whose path's bottleneck segment (the one nearest to an
+        obstacle) is guarded: its free ends may move only to the side where that segment
+        gains clearance, so the turns even out at the path's clearance (default 0.6; 0 was
+        the former default). Where a short path must keep to a narrow passage, the
+        smoothest paths at each clearance are these.
     away_fine
         Finer bottleneck moves as the run goes on: with probability equal to the share of
         the run done (as for ``even_steps``), a move's step is a share of the room that is
         log-uniform in [``away_fine``, 1) instead of uniform in [0, 1) (default 1e-3; 0
         switches it off).
+    away_tilt
+        Share of the bottleneck moves whose segment, where both its ends are free, moves
+        along the probed gradient of its clearance instead of shifting whole (default 1.0;
+        0 was the former default): a segment held on either side, as in a narrow passage,
+        turns toward the centre line.
 
     The shares of the targeted moves are drawn one after the other for each candidate, a
     later one replacing an earlier one (centres, bottleneck, fitted curve, clipped turns,
@@ -374,7 +385,9 @@ class HMOBBPSO2(Algorithm):
         even_moves: float = 0.4,
         even_steps: int | tuple[int, int] = (80, 250),
         even_power: int | tuple[int, int] = (16, 256),
+        even_guard: float = 0.6,
         away_fine: float = 1e-3,
+        away_tilt: float = 1.0,
         class_moves: float = 0.3,
         sparse_moves: bool = True,
         blend_moves: float = 0.0,
@@ -419,7 +432,9 @@ class HMOBBPSO2(Algorithm):
         self.even_moves = check_probability(even_moves, "even_moves")
         self.even_steps = int_range(even_steps, "even_steps", 1, 10**6)
         self.even_power = int_range(even_power, "even_power", 2, 2**16)
+        self.even_guard = check_probability(even_guard, "even_guard")
         self.away_fine = check_float(away_fine, "away_fine", 0.0, 1.0, high_open=True)
+        self.away_tilt = check_probability(away_tilt, "away_tilt")
         self.class_moves = check_probability(class_moves, "class_moves")
         self.sparse_moves = bool(sparse_moves)
         self.blend_moves = check_probability(blend_moves, "blend_moves")
@@ -682,9 +697,9 @@ class HMOBBPSO2(Algorithm):
                 "clip": self.clip_moves if known else 0.0,
                 "even": self.even_moves if known else 0.0,
                 "even_steps": int(round(first + done * (last - first))),
-                "even_power": self.even_power,
+                "even_power": self.even_power, "even_guard": self.even_guard,
                 "away_fine": done if self.away_fine > 0.0 else 0.0,
-                "away_finest": self.away_fine}
+                "away_finest": self.away_fine, "away_tilt": self.away_tilt}
 
     def _improve_personal_best(self, origin: np.ndarray, cand: _Set) -> None:
         """A move of a personal best replaces it when it dominates it (IV.B's rule)."""

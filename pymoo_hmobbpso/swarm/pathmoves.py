@@ -32,7 +32,7 @@ from pymoo_hmobbpso.compiled import cached_njit
 __all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_paths",
            "free_intervals", "snap_to_free", "detours", "blends", "interval_index",
            "ease_sharpest_turn", "toward_centres", "away_from_obstacles", "unblocked",
-           "toward_smooth_curve", "clipped_turns", "evened_turns",
+           "toward_smooth_curve", "clipped_turns", "evened_turns", "bottleneck_sides",
            "FreeIntervals", "PathSampling"]
 
 
@@ -101,6 +101,8 @@ def path_moves(
     even_power: int | tuple[int, int] = 16,
     away_fine: float = 0.0,
     away_finest: float = 1e-3,
+    even_guard: float = 0.0,
+    away_tilt: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``n`` candidates from the paths ``X`` (n_a, m): (candidates (n, m), origin (n,)).
 
@@ -112,10 +114,11 @@ def path_moves(
     Then, each with its own probability and a later one replacing an earlier one: a detour
     (``jump``), an easing of the sharpest turn (``smooth``), a move toward the interval
     centres (``clear``), a bottleneck move (``away``), a move toward a fitted smooth curve
-    (``fit``), turns clipped (``clip``), turns evened (``even``; ``even_steps`` and
-    ``even_power`` are :func:`evened_turns`' ``steps`` and ``power``), and for a colliding
-    source path an unblocking move (``unblock``); ``away_fine`` and ``away_finest`` are
-    :func:`away_from_obstacles`' ``fine`` and ``finest``. The moves that read the map
+    (``fit``), turns clipped (``clip``), turns evened (``even``; ``even_steps``,
+    ``even_power`` and ``even_guard`` are :func:`evened_turns`' ``steps``, ``power`` and
+    ``guard``), and for a colliding source path an unblocking move (``unblock``);
+    ``away_fine``, ``away_finest`` and ``away_tilt`` are :func:`away_from_obstacles`'
+    ``fine``, ``finest`` and ``tilt``. The moves that read the map
     need ``intervals`` and ``problem``. Results are clipped to the bounds. ``origin`` is
     the row each came from.
     """
@@ -152,11 +155,12 @@ def path_moves(
         (clear, intervals is not None, lambda S: toward_centres(S, intervals, random_state)),
         (away, reads_map,
          lambda S: away_from_obstacles(S, problem, intervals, random_state, fine=away_fine,
-                                       finest=away_finest)),
+                                       finest=away_finest, tilt=away_tilt)),
         (fit, problem is not None, lambda S: toward_smooth_curve(S, problem, random_state)),
         (clip, problem is not None, lambda S: clipped_turns(S, problem, random_state)),
         (even, reads_map, lambda S: evened_turns(S, problem, intervals, random_state,
-                                                 steps=even_steps, power=even_power)),
+                                                 steps=even_steps, power=even_power,
+                                                 guard=even_guard)),
     )
     for share, usable, move in targeted:
         if share > 0.0 and usable:
@@ -229,7 +233,8 @@ def clipped_turns(X: np.ndarray, problem, random_state: np.random.Generator) -> 
 def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
                  random_state: np.random.Generator, steps: int = 80, margin: float = 0.1,
                  tube: tuple[float, float] = (0.005, 0.3), step: float = 0.04,
-                 decay: float = 0.94, power: int | tuple[int, int] = 16) -> np.ndarray:
+                 decay: float = 0.94, power: int | tuple[int, int] = 16,
+                 guard: float = 0.0) -> np.ndarray:
     """Each path (n, m) after a random number (1..``steps``) of descent steps on its
     largest turn (the start heading's included; the result is the descent's smoothest
     point, never rougher than the path), each waypoint kept in a box: the free
@@ -248,8 +253,12 @@ def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
     from slightly to fully evened, from far from the obstacles to pressed against them.
     ``power`` given as a pair (lo, hi) is drawn for each path, log-uniformly, rounded: the
     higher the power, the closer its optimum is to the minimax path, and the slower its
-    descent is to get there."""
+    descent is to get there. With probability ``guard`` a path's bottleneck segment (see
+    :func:`bottleneck_sides`) is guarded: its free ends may move only to the side on which
+    that segment gains clearance, so the turns even out without giving up the path's
+    clearance there (the smoothest paths at a given clearance)."""
     steps = check_int(steps, "steps", 1)
+    guard = check_probability(guard, "guard (the share of guarded descents)")
     lo_p, hi_p = int_range(power, "power (of the norm of the turns)", 2, 2**16)
     Y = np.atleast_2d(np.asarray(X, dtype=float))
     n, m = Y.shape
@@ -264,9 +273,18 @@ def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
         exponent = np.full(n, lo_p - 1, dtype=np.int64)
     P = _packed(intervals)
     idx = _interval_index(Y, P.lo, P.hi, P.start)
+    side = np.zeros((n, m), dtype=np.int8)  # +1: may only rise, -1: only fall, 0: free
+    if guard > 0.0:
+        rows = np.flatnonzero(random_state.random(n) < guard)
+        if len(rows):
+            seg, up = bottleneck_sides(Y[rows], problem, random_state)
+            sign = np.where(up, 1, -1).astype(np.int8)
+            for end in (seg - 1, seg):  # the segment's ends; S (-1) and T (m) stay
+                ok = (end >= 0) & (end < m)
+                side[rows[ok], end[ok]] = sign[ok]
     return _evened_turns(Y, idx, P.lo, P.hi, P.start, np.asarray(problem.xl, dtype=float),
                          np.asarray(problem.xu, dtype=float), np.diff(problem.all_x),
-                         shrink, width, k, step * span, decay, exponent)
+                         shrink, width, k, step * span, decay, exponent, side)
 
 
 @cached_njit(nogil=True, inline="always")
@@ -294,10 +312,11 @@ def _atan(x):  # pragma: no cover - compiled
 # long: one compiled pass per path (its box, the descent, the smoothest point), kept whole
 @cached_njit(nogil=True)
 def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step, decay,
-                  power):  # pragma: no cover - compiled
+                  power, side):  # pragma: no cover - compiled
     """The descent of :func:`evened_turns`: ``k[r]`` normalised gradient steps of length
     ``step`` * ``decay``^i on sum |turn / largest|^(power[r] + 1), projected on each
-    waypoint's box (``power`` (n,) holds the exponents of the gradient's weights)."""
+    waypoint's box (``power`` (n,) holds the exponents of the gradient's weights; a
+    waypoint with ``side`` (n, m) +1 may only rise, with -1 only fall)."""
     n, m = Y.shape
     out = Y.copy()
     L = np.empty(m)
@@ -316,6 +335,10 @@ def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step, deca
                 q += start[d]
                 mg = min(margin[r], 0.45 * (hi[q] - lo[q]))
                 a, b = max(a, lo[q] + mg), min(b, hi[q] - mg)
+            if side[r, d] > 0:
+                a = v
+            elif side[r, d] < 0:
+                b = v
             L[d] = min(max(a, v - tube[r]), v)
             H[d] = max(min(b, v + tube[r]), v)
             y[d + 1] = v
@@ -406,7 +429,8 @@ def _fit_projection(x: tuple[float, ...], k: int) -> np.ndarray | None:
 
 def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
                         random_state: np.random.Generator, probe: float = 1e-3,
-                        fine: float = 0.0, finest: float = 1e-3) -> np.ndarray:
+                        fine: float = 0.0, finest: float = 1e-3,
+                        tilt: float = 0.0) -> np.ndarray:
     """Each path's bottleneck segment (the one nearest to an obstacle, the walls included
     when they count) moved away from it: its free ends (not S or T) shift together along
     their lines, to the side on which a small probe shift gives the segment more
@@ -417,8 +441,11 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
     as :meth:`~pymoo_hmobbpso.model.PathModel.segment_collisions_and_clearance` gives it),
     not the problem's evaluations; one compiled pass over the paths. With probability
     ``fine`` a path's share is log-uniform in [``finest``, 1) instead of uniform in
-    [0, 1): mostly small steps, for the precision a converged front needs."""
-    from pymoo_hmobbpso.geometry import _kernel_args, _walls_arg
+    [0, 1): mostly small steps, for the precision a converged front needs. With
+    probability ``tilt`` a segment with two free ends instead moves them along the probed
+    gradient of its clearance (each end probed alone, the larger component a full step):
+    a segment squeezed between obstacles on either side, as in a narrow passage, turns
+    toward the passage's centre line, which no shift of both ends together reaches."""
     from pymoo_hmobbpso.swarm._mapkernels import away
 
     Y = np.array(X, dtype=float)
@@ -432,14 +459,40 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
         small = random_state.random(n) < fine
         share = np.where(small, finest ** (1.0 - share), share)
     P = _packed(intervals)
+    frame, geo = _map_args(problem)
+    K = _interval_index(Y, P.lo, P.hi, P.start)
+    tilt = check_probability(tilt, "tilt (the probability of a tilted move)")
+    tilted = random_state.random(n) < tilt if tilt > 0.0 else np.zeros(n, dtype=np.bool_)
+    away(Y, *frame, tie, share, tilted, h, K, P.lo, P.hi, P.start, *geo)
+    return Y
+
+
+def _map_args(problem) -> tuple[tuple, tuple]:
+    """The compiled map kernels' arguments: the problem's frame (where its waypoints lie)
+    and its obstacles, walls and index (``geometry._kernel_args``)."""
+    from pymoo_hmobbpso.geometry import _kernel_args, _walls_arg
+
     sc = problem.scenario
     frame = tuple(np.asarray(v, dtype=float) for v in (
         problem.all_x, sc.start, sc.target, problem.u, problem.normal))
     geo, idx = _kernel_args(sc.parts, None, None)
-    K = _interval_index(Y, P.lo, P.hi, P.start)
-    away(Y, *frame, tie, share, h, K, P.lo, P.hi, P.start, *geo, *_walls_arg(problem.walls),
-         *idx)
-    return Y
+    return frame, (*geo, *_walls_arg(problem.walls), *idx)
+
+
+def bottleneck_sides(X: np.ndarray, problem, random_state: np.random.Generator,
+                     probe: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
+    """Each path's bottleneck segment (the first of least clearance; segment s joins
+    waypoints s - 1 and s, S = -1 and T = m) and whether its free ends gain clearance
+    moving up (+y') rather than down, by a probe shift of ``probe`` of the lines' mean
+    extent (a tie is drawn): ((n,) ints, (n,) bools), as :func:`away_from_obstacles`
+    finds them."""
+    from pymoo_hmobbpso.swarm._mapkernels import bottlenecks
+
+    Y = np.atleast_2d(np.asarray(X, dtype=float))
+    h = probe * float(np.mean(problem.xu - problem.xl))
+    tie = random_state.random(len(Y))
+    frame, geo = _map_args(problem)
+    return bottlenecks(np.ascontiguousarray(Y), *frame, tie, h, *geo)
 
 
 def ease_sharpest_turn(X: np.ndarray, random_state: np.random.Generator) -> np.ndarray:
