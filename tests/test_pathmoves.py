@@ -15,6 +15,7 @@ from pymoo_hmobbpso.swarm.pathclasses import ClassBests, classes_of
 from pymoo_hmobbpso.swarm.pathmoves import (
     PathSampling,
     away_from_obstacles,
+    bottleneck_sides,
     clipped_turns,
     detours,
     ease_sharpest_turn,
@@ -522,3 +523,116 @@ def test_fine_bottleneck_moves_refuse_bad_shares(clut):
         away_from_obstacles(X, clut, iv, np.random.default_rng(0), fine=1.5)
     with pytest.raises(HMOBBPSOError, match="finest .* must be a number in \\(0, 1\\]"):
         away_from_obstacles(X, clut, iv, np.random.default_rng(0), fine=0.5, finest=0.0)
+
+
+def _segment_clearances(problem, X):
+    """Shapely's distance from each segment of each path to the obstacles: (n, m + 1)."""
+    from shapely import LineString, union_all
+
+    blocked = union_all(problem.scenario.effective_polygons)
+    return np.array([[LineString(W[s:s + 2]).distance(blocked) for s in range(len(W) - 1)]
+                     for W in problem.waypoints(X)])
+
+
+def _free_paths(problem, n, seed):
+    """Up to ``n`` collision-free random paths with every waypoint in a free interval."""
+    iv = free_intervals(problem)
+    X = random_paths(problem, 3000, np.random.default_rng(seed))
+    G = problem.evaluate(X, return_values_of=["G"])[:, 0]
+    return X[(G <= 0) & np.all(classes_of(X, iv) >= 0, axis=1)][:n], iv
+
+
+@pytest.mark.parametrize("name", ["cluttered", "narrow-passage"])
+def test_the_bottleneck_and_its_clearance_side_agree_with_shapely(name):
+    problem = PathPlanning(Scenario.builtin(name))
+    X, _ = _free_paths(problem, 60, 3)
+    assert len(X) >= 10
+    seg, up = bottleneck_sides(X, problem, np.random.default_rng(4))
+    D = _segment_clearances(problem, X)
+    rows = np.arange(len(X))
+    assert np.allclose(D[rows, seg], D.min(axis=1), rtol=1e-9, atol=1e-9)
+    h = 1e-3 * float(np.mean(problem.xu - problem.xl))
+    d = []
+    for sign in (1.0, -1.0):  # the segment's free ends shifted up, then down
+        Z = X.copy()
+        for end in (seg - 1, seg):
+            ok = (end >= 0) & (end < problem.n_lines)
+            Z[rows[ok], end[ok]] += sign * h
+        d.append(_segment_clearances(problem, Z)[rows, seg])
+    decided = np.abs(d[0] - d[1]) > 1e-9
+    assert decided.mean() > 0.8
+    assert np.array_equal(up[decided], (d[0] > d[1])[decided])
+
+
+def test_guarded_descents_keep_the_bottleneck_ends_on_their_clearance_side(monkeypatch):
+    import pymoo_hmobbpso.swarm.pathmoves as module
+
+    problem = PathPlanning(Scenario.builtin("narrow-passage"))
+    X, iv = _free_paths(problem, 60, 21)
+    assert len(X) >= 40
+    sides = []
+    kernel = module._evened_turns
+
+    def spy(*args):
+        sides.append(np.array(args[-1]))
+        return kernel(*args)
+
+    monkeypatch.setattr(module, "_evened_turns", spy)
+    r1, r2 = np.random.default_rng(5), np.random.default_rng(5)
+    plain = evened_turns(X, problem, iv, r1)
+    unguarded = evened_turns(X, problem, iv, r2, guard=0.0)
+    assert np.array_equal(plain, unguarded) and r1.random() == r2.random()  # no draw
+    assert not sides[0].any()
+    E = evened_turns(X, problem, iv, np.random.default_rng(6), guard=1.0)
+    side = sides[-1]
+    D = _segment_clearances(problem, X)
+    for r in range(len(X)):  # the guarded waypoints: the free ends of a least-clear segment
+        cols = np.flatnonzero(side[r])
+        assert 1 <= len(cols) <= 2 and (len(cols) == 1 or cols[1] - cols[0] == 1)
+        s = cols[-1] if len(cols) == 2 or cols[0] == 0 else cols[0] + 1
+        assert np.isclose(D[r, s], D[r].min(), rtol=1e-9, atol=1e-9)
+    assert np.all(((E - X) * side)[side != 0] >= 0.0)  # never toward the obstacle
+    kept = _segment_clearances(problem, E).min(axis=1) >= D.min(axis=1) - 1e-9
+    E0 = evened_turns(X, problem, iv, np.random.default_rng(6))
+    kept0 = _segment_clearances(problem, E0).min(axis=1) >= D.min(axis=1) - 1e-9
+    assert kept.mean() > 0.8 and kept.mean() > kept0.mean() + 0.3  # the path's clearance
+    s0, s1 = problem.smoothness(X), problem.smoothness(E)
+    assert np.all(s1 <= s0 + 1e-9) and np.mean(s1 < 0.95 * s0) > 0.5  # still evened
+
+
+def test_a_tilted_bottleneck_move_turns_a_squeezed_segment_toward_the_gap():
+    """A straight path in a corridor (walls 6 away) whose segment between lines 4 and 5
+    passes a block above its left end and a block below its right end, both 1 away:
+    shifting both ends together brings the segment nearer to one of them, tilting it gains
+    clearance from both."""
+    blocks = [[(45, 51), (47, 51), (47, 53), (45, 53)], [(53, 47), (55, 47), (55, 49), (53, 49)],
+              [(0, 56), (100, 56), (100, 60), (0, 60)], [(0, 40), (100, 40), (100, 44), (0, 44)]]
+    problem = PathPlanning(Scenario((0, 50), (100, 50), blocks, name="squeeze"))
+    iv = free_intervals(problem)
+    X = np.zeros((20, problem.n_lines))
+    d0 = _segment_clearances(problem, X).min(axis=1)
+    assert np.allclose(d0, 1.0)
+    seg, _ = bottleneck_sides(X, problem, np.random.default_rng(0))
+    assert np.all(seg == 4)  # waypoints 4 and 5 (columns 3 and 4)
+    shifted = away_from_obstacles(X, problem, iv, np.random.default_rng(1), tilt=0.0)
+    tilted = away_from_obstacles(X, problem, iv, np.random.default_rng(1), tilt=1.0)
+    assert np.all(_segment_clearances(problem, shifted).min(axis=1) <= 1.0 + 1e-9)
+    assert np.all(_segment_clearances(problem, tilted).min(axis=1) > 1.0 + 1e-6)
+    assert np.allclose(shifted[:, 3], shifted[:, 4])  # a shift of both ends alike
+    moved = tilted - X
+    assert np.all(moved[:, 3] < 0) and np.all(moved[:, 4] > 0)  # left end down, right up
+    assert np.all(np.delete(moved, [3, 4], axis=1) == 0)
+
+
+def test_guard_and_tilt_refuse_shares_outside_zero_to_one(clut):
+    from pymoo_hmobbpso.errors import HMOBBPSOError
+
+    iv = free_intervals(clut)
+    X = np.zeros((2, clut.n_lines))
+    with pytest.raises(HMOBBPSOError, match="guard .* must be"):
+        evened_turns(X, clut, iv, np.random.default_rng(0), guard=1.5)
+    with pytest.raises(HMOBBPSOError, match="tilt .* must be"):
+        away_from_obstacles(X, clut, iv, np.random.default_rng(0), tilt=-0.1)
+    for kw in ({"even_guard": 2.0}, {"away_tilt": -1.0}):
+        with pytest.raises(HMOBBPSOError, match=next(iter(kw))):
+            HMOBBPSO2(**kw)
