@@ -327,12 +327,23 @@ class HMOBBPSO2(Algorithm):
         along the probed gradient of its clearance instead of shifting whole (default 1.0;
         0 was the former default): a segment held on either side, as in a narrow passage,
         turns toward the centre line.
+    balance_moves
+        Share of the path moves that are balanced descents: Gauss-Newton iterations on a
+        smooth stand-in for the larger of the path's largest turn and its clearance, each
+        over a nearby target, so the path moves to a nearby point of the front, better in
+        both where it can (``pathmoves.balanced_descents``; default 0.05; 0 was the former
+        default), once a collision-free path is known. The smoothest path at a clearance
+        turns as much at several waypoints and keeps that clearance at several segments,
+        which no other move reaches.
+    balance_steps
+        A balanced descent's most iterations (each takes a random number up to it; default
+        20).
 
     The shares of the targeted moves are drawn one after the other for each candidate, a
     later one replacing an earlier one (centres, bottleneck, fitted curve, clipped turns,
-    evened turns, unblocking), so with the defaults about 0.06 of the moves are centre
-    moves, 0.08 bottleneck moves, 0.10 fitted-curve moves, 0.12 clipped turns and 0.4
-    evened turns.
+    evened turns, balanced descents, unblocking), so with the defaults about 0.06 of the
+    moves are centre moves, 0.07 bottleneck moves, 0.09 fitted-curve moves, 0.11 clipped
+    turns, 0.38 evened turns and 0.05 balanced descents.
     class_moves
         Share of the path moves that start from the shortest known path of a route class
         (:mod:`pymoo_hmobbpso.swarm.pathclasses`) instead of an archive member (default 0.3).
@@ -388,6 +399,8 @@ class HMOBBPSO2(Algorithm):
         even_guard: float = 0.6,
         away_fine: float = 1e-3,
         away_tilt: float = 1.0,
+        balance_moves: float = 0.05,
+        balance_steps: int = 20,
         class_moves: float = 0.3,
         sparse_moves: bool = True,
         blend_moves: float = 0.0,
@@ -435,6 +448,10 @@ class HMOBBPSO2(Algorithm):
         self.even_guard = check_probability(even_guard, "even_guard")
         self.away_fine = check_float(away_fine, "away_fine", 0.0, 1.0, high_open=True)
         self.away_tilt = check_probability(away_tilt, "away_tilt")
+        self.balance_moves = check_probability(balance_moves, "balance_moves")
+        self.balance_steps = check_int(balance_steps, "balance_steps", 1)
+        if self.balance_steps > 10**4:
+            raise HMOBBPSOError(f"balance_steps must be at most 10000, got {balance_steps!r}")
         self.class_moves = check_probability(class_moves, "class_moves")
         self.sparse_moves = bool(sparse_moves)
         self.blend_moves = check_probability(blend_moves, "blend_moves")
@@ -699,7 +716,9 @@ class HMOBBPSO2(Algorithm):
                 "even_steps": int(round(first + done * (last - first))),
                 "even_power": self.even_power, "even_guard": self.even_guard,
                 "away_fine": done if self.away_fine > 0.0 else 0.0,
-                "away_finest": self.away_fine, "away_tilt": self.away_tilt}
+                "away_finest": self.away_fine, "away_tilt": self.away_tilt,
+                "balance": self.balance_moves if known else 0.0,
+                "balance_steps": self.balance_steps}
 
     def _improve_personal_best(self, origin: np.ndarray, cand: _Set) -> None:
         """A move of a personal best replaces it when it dominates it (IV.B's rule)."""

@@ -28,11 +28,13 @@ from pymoo.core.sampling import Sampling
 
 from pymoo_hmobbpso.checks import check_float, check_int, check_probability, int_range
 from pymoo_hmobbpso.compiled import cached_njit
+from pymoo_hmobbpso.swarm._arith import _atan, _ipow
 
 __all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_paths",
            "free_intervals", "snap_to_free", "detours", "blends", "interval_index",
            "ease_sharpest_turn", "toward_centres", "away_from_obstacles", "unblocked",
            "toward_smooth_curve", "clipped_turns", "evened_turns", "bottleneck_sides",
+           "balanced_descents",
            "FreeIntervals", "PathSampling"]
 
 
@@ -103,6 +105,8 @@ def path_moves(
     away_finest: float = 1e-3,
     even_guard: float = 0.0,
     away_tilt: float = 0.0,
+    balance: float = 0.0,
+    balance_steps: int = 20,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``n`` candidates from the paths ``X`` (n_a, m): (candidates (n, m), origin (n,)).
 
@@ -116,7 +120,9 @@ def path_moves(
     centres (``clear``), a bottleneck move (``away``), a move toward a fitted smooth curve
     (``fit``), turns clipped (``clip``), turns evened (``even``; ``even_steps``,
     ``even_power`` and ``even_guard`` are :func:`evened_turns`' ``steps``, ``power`` and
-    ``guard``), and for a colliding source path an unblocking move (``unblock``);
+    ``guard``), a balanced descent (``balance``; ``balance_steps`` is
+    :func:`balanced_descents`' ``steps``), and for a colliding source path an unblocking
+    move (``unblock``);
     ``away_fine``, ``away_finest`` and ``away_tilt`` are :func:`away_from_obstacles`'
     ``fine``, ``finest`` and ``tilt``. The moves that read the map
     need ``intervals`` and ``problem``. Results are clipped to the bounds. ``origin`` is
@@ -161,6 +167,8 @@ def path_moves(
         (even, reads_map, lambda S: evened_turns(S, problem, intervals, random_state,
                                                  steps=even_steps, power=even_power,
                                                  guard=even_guard)),
+        (balance, reads_map, lambda S: balanced_descents(S, problem, intervals, random_state,
+                                                         steps=balance_steps)),
     )
     for share, usable, move in targeted:
         if share > 0.0 and usable:
@@ -287,28 +295,6 @@ def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
                          shrink, width, k, step * span, decay, exponent, side)
 
 
-@cached_njit(nogil=True, inline="always")
-def _atan(x):  # pragma: no cover - compiled
-    """arctan(x) as Cephes computes it (within an ulp): inlined, it is a quarter of the
-    evened descent's time cheaper than the library call."""
-    neg = x < 0.0
-    a = -x if neg else x
-    y, tail = 0.0, 0.0
-    if a > 2.41421356237309504880:  # tan(3 pi / 8)
-        y, tail, a = 1.5707963267948966, 6.123233995736765886130e-17, -1.0 / a
-    elif a > 0.66:
-        y, tail, a = 0.7853981633974483, 3.061616997868382943065e-17, (a - 1.0) / (a + 1.0)
-    z = a * a
-    p = ((((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z
-           - 7.500855792314704667340e1) * z - 1.228866684490136173410e2) * z
-         - 6.485021904942025371773e1)
-    q = (((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z
-           + 4.328810604912902668951e2) * z + 4.853903996359136964868e2) * z
-         + 1.945506571482613964425e2)
-    y += a * (z * p / q) + a + tail
-    return -y if neg else y
-
-
 # long: one compiled pass per path (its box, the descent, the smoothest point), kept whole
 @cached_njit(nogil=True)
 def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step, decay,
@@ -360,12 +346,7 @@ def _evened_turns(Y, idx, lo, hi, start, xl, xu, dx, margin, tube, k, step, deca
                 break
             for s in range(m + 1):  # |u|^power sign(u), power a whole number
                 u = w[s] / big
-                base, acc, bits = abs(u), 1.0, power[r]
-                while bits > 0:
-                    if bits & 1:
-                        acc *= base
-                    base *= base
-                    bits >>= 1
+                acc = _ipow(abs(u), power[r])
                 w[s] = acc if u >= 0 else -acc
             for s in range(m + 1):  # d/d(heading s), then d/d(rise of segment s)
                 gth = w[s] - (w[s + 1] if s < m else 0.0)
@@ -493,6 +474,54 @@ def bottleneck_sides(X: np.ndarray, problem, random_state: np.random.Generator,
     tie = random_state.random(len(Y))
     frame, geo = _map_args(problem)
     return bottlenecks(np.ascontiguousarray(Y), *frame, tie, h, *geo)
+
+
+def balanced_descents(X: np.ndarray, problem, intervals: list[np.ndarray],
+                      random_state: np.random.Generator, steps: int = 20, power: int = 256,
+                      spread: float = 0.25, probe: float = 1e-5) -> np.ndarray:
+    """Each path (n, m) after a random number (1..``steps``) of Gauss-Newton iterations on
+    the ``power``-norm of its turns over T and of C over its segments' clearances, a smooth
+    stand-in for the larger of its largest turn over T and C over its clearance; each
+    waypoint kept in the free interval of its line it stands in (one on an obstacle within
+    the bounds). C is the path's clearance and T its largest turn times e^u, u uniform in
+    [-``spread``, ``spread``], so the descent moves to a nearby point of the front, both
+    objectives better where it can. The result is the iterate whose larger ratio is least
+    (the path itself when none is below 1).
+
+    The move for fronts where smoothness and safety are traded against each other: the
+    smoothest path at a clearance turns as much at several waypoints and keeps that
+    clearance at several segments at once, which neither the evened turns (boxes on the
+    lines only) nor a bottleneck move (one segment) reaches. The clearance gradients are
+    probed (an end shifted by ``probe`` of the lines' mean extent, one compiled distance
+    per probe), the power grows from 16 as the iterations go (doubling every three), and
+    each step is the weighted least-squares step cut back until the norm falls. Reads the
+    map's geometry, not the problem's evaluations."""
+    from pymoo_hmobbpso.swarm._mapkernels import balanced
+
+    steps = check_int(steps, "steps", 1)
+    power = check_int(power, "power (of the norm)", 16)
+    spread = check_float(spread, "spread", 0.0)
+    Y = np.ascontiguousarray(np.atleast_2d(np.asarray(X, dtype=float)))
+    n, m = Y.shape
+    P = _packed(intervals)
+    idx = _interval_index(Y, P.lo, P.hi, P.start)
+    xl, xu = np.asarray(problem.xl, dtype=float), np.asarray(problem.xu, dtype=float)
+    L, H = np.tile(xl, (n, 1)), np.tile(xu, (n, 1))
+    rows, cols = np.nonzero(idx >= 0)  # a waypoint in a free interval stays in it
+    q = idx[rows, cols] + P.start[cols]
+    L[rows, cols] = np.maximum(L[rows, cols], P.lo[q])
+    H[rows, cols] = np.minimum(H[rows, cols], P.hi[q])
+    L, H = np.minimum(L, Y), np.maximum(H, Y)
+    dx = np.diff(problem.all_x)
+    heading = np.arctan2(np.diff(_padded(Y), axis=1), dx)
+    largest = np.abs(np.diff(heading, axis=1, prepend=0.0)).max(axis=1)
+    cv, clearance = problem.segment_collisions_and_clearance(Y)
+    extent = float(np.mean(xu - xl))
+    C = np.where(cv.sum(axis=1) > 0, 1e-3 * extent, np.maximum(clearance.min(axis=1), 1e-9))
+    T = np.maximum(largest, 1e-6) * np.exp(random_state.uniform(-spread, spread, n))
+    k = random_state.integers(1, steps + 1, size=n)
+    frame, geo = _map_args(problem)
+    return balanced(Y, L, H, dx, *frame, T, C, k, power, probe * extent, *geo)
 
 
 def ease_sharpest_turn(X: np.ndarray, random_state: np.random.Generator) -> np.ndarray:
