@@ -277,13 +277,14 @@ def test_the_descents_grow_longer_and_the_bottleneck_steps_finer_as_the_run_goes
 
     def spy(*args, **kwargs):
         seen.append((kwargs["even_steps"], kwargs["even_power"], kwargs["away_fine"],
-                     kwargs["away_finest"], kwargs["even_guard"], kwargs["away_tilt"]))
+                     kwargs["away_finest"], kwargs["even_guard"], kwargs["away_tilt"],
+                     kwargs["balance"], kwargs["balance_steps"]))
         return real(*args, **kwargs)
 
     monkeypatch.setattr(module, "path_moves", spy)
     _run(exp1, n_eval=4000, even_steps=(10, 410), even_power=(4, 64), away_fine=1e-2,
-         even_guard=0.25, away_tilt=0.75)
-    assert {s[4:] for s in seen} == {(0.25, 0.75)}  # guard and tilt reach the moves as given
+         even_guard=0.25, away_tilt=0.75, balance_moves=0.125, balance_steps=7)
+    assert {s[4:] for s in seen} == {(0.25, 0.75, 0.125, 7)}  # as given
     steps = np.array([s[0] for s in seen])
     fine = np.array([s[2] for s in seen])
     assert steps[0] <= 10 + 400 * 0.3 and steps[-1] >= 10 + 400 * 0.9
@@ -293,4 +294,4 @@ def test_the_descents_grow_longer_and_the_bottleneck_steps_finer_as_the_run_goes
     seen.clear()
     _run(exp1, n_eval=2000, even_steps=80, away_fine=0.0)
     assert {s[0] for s in seen} == {80} and {s[2] for s in seen} == {0.0}
-    assert {s[4:] for s in seen} == {(0.6, 1.0)}  # the defaults
+    assert {s[4:] for s in seen} == {(0.6, 1.0, 0.05, 20)}  # the defaults

@@ -15,6 +15,7 @@ from pymoo_hmobbpso.swarm.pathclasses import ClassBests, classes_of
 from pymoo_hmobbpso.swarm.pathmoves import (
     PathSampling,
     away_from_obstacles,
+    balanced_descents,
     bottleneck_sides,
     clipped_turns,
     detours,
@@ -635,4 +636,63 @@ def test_guard_and_tilt_refuse_shares_outside_zero_to_one(clut):
         away_from_obstacles(X, clut, iv, np.random.default_rng(0), tilt=-0.1)
     for kw in ({"even_guard": 2.0}, {"away_tilt": -1.0}):
         with pytest.raises(HMOBBPSOError, match=next(iter(kw))):
+            HMOBBPSO2(**kw)
+
+
+def _largest_turns(problem, X):
+    """The largest turn of each path, the start heading's included (radians), by numpy."""
+    heading = np.arctan2(np.diff(np.c_[np.zeros(len(X)), X, np.zeros(len(X))], axis=1),
+                         np.diff(problem.all_x))
+    return np.abs(np.diff(heading, axis=1, prepend=0.0)).max(axis=1)
+
+
+@pytest.mark.parametrize("name", ["cluttered", "narrow-passage", "paper-exp2"])
+def test_balanced_descents_never_give_up_either_objective_and_mostly_gain_both(name):
+    """With no spread (T the path's own largest turn, C its clearance) the result's larger
+    ratio is at most 1: no rougher and no nearer to an obstacle (shapely's distance), in
+    the same free intervals, and nearly always better in both."""
+    problem = PathPlanning(Scenario.builtin(name))
+    X, iv = _free_paths(problem, 40, 21)
+    assert len(X) >= 8
+    E = balanced_descents(X, problem, iv, np.random.default_rng(1), spread=0.0)
+    t0, t1 = _largest_turns(problem, X), _largest_turns(problem, E)
+    d0, d1 = _clearance(problem, X), _clearance(problem, E)
+    assert np.all(t1 <= t0 * (1 + 1e-9)) and np.all(d1 >= d0 * (1 - 1e-6))
+    assert np.mean((t1 < 0.99 * t0) & (d1 > 1.01 * d0)) > 0.8
+    assert np.array_equal(classes_of(E, iv), classes_of(X, iv))
+    assert np.all(problem.evaluate(E, return_values_of=["G"])[:, 0] <= 0)
+
+
+def test_longer_balanced_descents_end_nearer_the_balance():
+    """More iterations: a smaller larger ratio max(turn / T, C / clearance) on most paths
+    (the descent converges; one iteration is far from it)."""
+    problem = PathPlanning(Scenario.builtin("narrow-passage"))
+    X, iv = _free_paths(problem, 40, 22)
+    t0, d0 = _largest_turns(problem, X), _clearance(problem, X)
+    ratio = {}
+    for steps in (1, 20):  # every path gets exactly `steps` iterations when steps == 1
+        E = balanced_descents(X, problem, iv, np.random.default_rng(3), steps=steps,
+                              spread=0.0)
+        ratio[steps] = np.maximum(_largest_turns(problem, E) / t0,
+                                  d0 / _clearance(problem, E))
+    assert np.all(ratio[1] <= 1 + 1e-6) and np.all(ratio[20] <= 1 + 1e-6)
+    assert np.median(ratio[20]) < np.median(ratio[1]) - 0.05
+
+
+def test_balanced_descents_refuse_bad_settings(clut):
+    from pymoo_hmobbpso.errors import HMOBBPSOError
+
+    iv = free_intervals(clut)
+    X = np.zeros((2, clut.n_lines))
+    rng = np.random.default_rng(0)
+    with pytest.raises(HMOBBPSOError, match="steps must be an integer >= 1"):
+        balanced_descents(X, clut, iv, rng, steps=0)
+    with pytest.raises(HMOBBPSOError, match="power .* must be an integer >= 16"):
+        balanced_descents(X, clut, iv, rng, power=8)
+    with pytest.raises(HMOBBPSOError, match="spread must be"):
+        balanced_descents(X, clut, iv, rng, spread=-0.1)
+    for kw, what in (({"balance_moves": 1.5}, "balance_moves"),
+                     ({"balance_steps": 0}, "balance_steps"),
+                     ({"balance_steps": 10**5}, "balance_steps must be at most")):
+        with pytest.raises(HMOBBPSOError, match=what):
             HMOBBPSO2(**kw)
