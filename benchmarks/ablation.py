@@ -43,10 +43,9 @@ from pymoo_hmobbpso.swarm.pathmoves import PathSampling  # noqa: E402
 #: the bare-bones update of the paper (eq. 13), which HMOBBPSO2 used before the leader rows
 EQ13 = dict(p_gauss=0.5, p_leader=0.0)
 #: HMOBBPSO2's evened descents and bottleneck moves before the finer ones: 80 steps at
-#: most, the 16-norm, uniform bottleneck steps, no guarded descents, no tilted bottleneck
-#: moves, no balanced descents (every row before "epower")
-FORMER = dict(even_steps=80, even_power=16, away_fine=0.0, even_guard=0.0, away_tilt=0.0,
-              balance_moves=0.0)
+#: most, the 16-norm, uniform bottleneck steps, no balanced descents (every row before
+#: "epower")
+FORMER = dict(even_steps=80, even_power=16, away_fine=0.0, balance_moves=0.0)
 #: HMOBBPSO2's defaults before the evened turns: no evened turns, 0.4 N path moves, an
 #: archive of 100 cut by crowding, 10 N initial samples not snapped off the obstacles (the
 #: older rows)
@@ -156,14 +155,15 @@ ROWS: dict[str, tuple[str, dict | None]] = {
                dict(FORMER, even_power=(16, 256))),
     "esteps": ("+ evened descents of up to 80 -> 250 steps as the run goes on",
                dict(FORMER, even_power=(16, 256), even_steps=(80, 250))),
-    "fine": ("+ finer bottleneck moves late in the run",
-             dict(even_guard=0.0, away_tilt=0.0, balance_moves=0.0)),
-    # the guarded descents, tilted bottleneck moves and balanced descents, one at a time
-    "guard": ("+ 0.6 of the evened descents guarded at the bottleneck",
-              dict(away_tilt=0.0, balance_moves=0.0)),
-    "tilt": ("+ bottleneck moves tilted along their probed gradient",
-             dict(balance_moves=0.0)),
+    "fine": ("+ finer bottleneck moves late in the run", dict(balance_moves=0.0)),
     "hmobbpso2": ("+ balanced descents in 0.05 of the moves (= HMOBBPSO2)", {}),
+    # tried on the way (from "fine"), and kept as options that are off by default
+    "guard": ("+ 0.6 of the evened descents guarded at the bottleneck",
+              dict(even_guard=0.6, balance_moves=0.0)),
+    "tilt": ("+ guarded descents, + bottleneck moves tilted along their probed gradient",
+             dict(even_guard=0.6, away_tilt=1.0, balance_moves=0.0)),
+    "guardbal": ("HMOBBPSO2 + guarded descents + tilted bottleneck moves",
+                 dict(even_guard=0.6, away_tilt=1.0)),
     "p-hv": ("planner-seeded, before the finer moves", dict(FORMER, sampling="planner")),
     "p-epower": ("planner-seeded, + the norm drawn in 16..256",
                  dict(FORMER, even_power=(16, 256), sampling="planner")),
@@ -171,23 +171,15 @@ ROWS: dict[str, tuple[str, dict | None]] = {
                  dict(FORMER, even_power=(16, 256), even_steps=(80, 250),
                       sampling="planner")),
     "p-fine": ("planner-seeded, + finer bottleneck moves",
-               dict(even_guard=0.0, away_tilt=0.0, balance_moves=0.0, sampling="planner")),
-    "p-guard": ("planner-seeded, + guarded evened descents",
-                dict(away_tilt=0.0, balance_moves=0.0, sampling="planner")),
-    "p-tilt": ("planner-seeded, + tilted bottleneck moves",
                dict(balance_moves=0.0, sampling="planner")),
     "p-hmobbpso2": ("planner-seeded, + balanced descents (= HMOBBPSO2)",
                     dict(sampling="planner")),
-    "p-guard3": ("planner-seeded, 0.3 of the evened descents guarded",
-                 dict(even_guard=0.3, away_tilt=0.0, balance_moves=0.0, sampling="planner")),
-    "p-guard10": ("planner-seeded, every evened descent guarded",
-                  dict(even_guard=1.0, away_tilt=0.0, balance_moves=0.0, sampling="planner")),
-    "noguard": ("HMOBBPSO2 without the guarded descents", dict(even_guard=0.0)),
-    "notilt": ("HMOBBPSO2 without the tilted bottleneck moves", dict(away_tilt=0.0)),
-    "p-noguard": ("planner-seeded, without the guarded descents",
-                  dict(even_guard=0.0, sampling="planner")),
-    "p-notilt": ("planner-seeded, without the tilted bottleneck moves",
-                 dict(away_tilt=0.0, sampling="planner")),
+    "p-guard": ("planner-seeded, + guarded evened descents",
+                dict(even_guard=0.6, balance_moves=0.0, sampling="planner")),
+    "p-tilt": ("planner-seeded, + guarded descents, + tilted bottleneck moves",
+               dict(even_guard=0.6, away_tilt=1.0, balance_moves=0.0, sampling="planner")),
+    "p-guardbal": ("planner-seeded, HMOBBPSO2 + guarded descents + tilted bottleneck moves",
+                   dict(even_guard=0.6, away_tilt=1.0, sampling="planner")),
     "balance10": ("balanced descents in 0.1 of the moves", dict(balance_moves=0.1)),
     "p-balance10": ("planner-seeded, balanced descents in 0.1 of the moves",
                     dict(balance_moves=0.1, sampling="planner")),
@@ -205,14 +197,13 @@ ROWS: dict[str, tuple[str, dict | None]] = {
 DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep0", "paths",
                 "nrep", "smoothclear", "sc4", "sc4cls", "cand", "candlead", "crowd2",
                 "away", "unblock", "fit", "clip", "even", "moves4n", "a200", "snap",
-                "hv", "epower", "esteps", "fine", "guard", "tilt", "hmobbpso2")
+                "hv", "epower", "esteps", "fine", "hmobbpso2")
 #: the finer descents and bottleneck moves, unseeded and planner-seeded (the row
 #: ``hmobbpso2`` of ``results/ablation-finer.*`` is ``fine`` here)
 FINER_ROWS = ("hv", "epower", "esteps", "fine", "p-hv", "p-epower", "p-esteps", "p-fine")
-#: the guarded evened descents, tilted bottleneck moves and balanced descents, from the
-#: finer moves
-BALANCE_ROWS = ("fine", "guard", "tilt", "hmobbpso2", "p-fine", "p-guard", "p-tilt",
-                "p-hmobbpso2")
+#: the balanced descents from the finer moves, and what was tried on the way
+BALANCE_ROWS = ("fine", "hmobbpso2", "guard", "tilt", "guardbal", "balance10", "p-fine",
+                "p-hmobbpso2", "p-guard", "p-tilt", "p-guardbal", "p-balance10")
 #: the design slaloms of the unblocking moves (benchmarks/mapgen.py, never held out)
 SLALOMS = ["slalom-101"] + [f"slalom-{s}" for s in range(104, 113)]
 #: the update's rows, from HMOBBPSO2 before issue 12 (maps and MW problems)

@@ -314,9 +314,9 @@ class HMOBBPSO2(Algorithm):
     even_guard
         Share of the evened descents whose path's bottleneck segment (the one nearest to an
         obstacle) is guarded: its free ends may move only to the side where that segment
-        gains clearance, so the turns even out at the path's clearance (default 0.6; 0 was
-        the former default). Where a short path must keep to a narrow passage, the
-        smoothest paths at each clearance are these.
+        gains clearance, so the turns even out at the path's clearance (default 0: with
+        the balanced descents it adds nothing measurable; 0.6 of them lifted planner-seeded
+        narrow-passage from 0.985 to 0.989 without).
     away_fine
         Finer bottleneck moves as the run goes on: with probability equal to the share of
         the run done (as for ``even_steps``), a move's step is a share of the room that is
@@ -324,9 +324,9 @@ class HMOBBPSO2(Algorithm):
         switches it off).
     away_tilt
         Share of the bottleneck moves whose segment, where both its ends are free, moves
-        along the probed gradient of its clearance instead of shifting whole (default 1.0;
-        0 was the former default): a segment held on either side, as in a narrow passage,
-        turns toward the centre line.
+        along the probed gradient of its clearance instead of shifting whole: a segment
+        held on either side, as in a narrow passage, turns toward the centre line (default
+        0: with the balanced descents it adds nothing measurable).
     balance_moves
         Share of the path moves that are balanced descents: Gauss-Newton iterations on a
         smooth stand-in for the larger of the path's largest turn and its clearance, each
@@ -396,9 +396,9 @@ class HMOBBPSO2(Algorithm):
         even_moves: float = 0.4,
         even_steps: int | tuple[int, int] = (80, 250),
         even_power: int | tuple[int, int] = (16, 256),
-        even_guard: float = 0.6,
+        even_guard: float = 0.0,
         away_fine: float = 1e-3,
-        away_tilt: float = 1.0,
+        away_tilt: float = 0.0,
         balance_moves: float = 0.05,
         balance_steps: int = 20,
         class_moves: float = 0.3,
