@@ -156,14 +156,14 @@ ROWS: dict[str, tuple[str, dict | None]] = {
     "esteps": ("+ evened descents of up to 80 -> 250 steps as the run goes on",
                dict(FORMER, even_power=(16, 256), even_steps=(80, 250))),
     "fine": ("+ finer bottleneck moves late in the run", dict(balance_moves=0.0)),
-    "hmobbpso2": ("+ balanced descents in 0.05 of the moves (= HMOBBPSO2)", {}),
+    "hmobbpso2": ("+ balanced descents in 0.1 of the moves (= HMOBBPSO2)", {}),
     # tried on the way (from "fine"), and kept as options that are off by default
     "guard": ("+ 0.6 of the evened descents guarded at the bottleneck",
               dict(even_guard=0.6, balance_moves=0.0)),
     "tilt": ("+ guarded descents, + bottleneck moves tilted along their probed gradient",
              dict(even_guard=0.6, away_tilt=1.0, balance_moves=0.0)),
-    "guardbal": ("HMOBBPSO2 + guarded descents + tilted bottleneck moves",
-                 dict(even_guard=0.6, away_tilt=1.0)),
+    "guardbal": ("balanced descents (0.05) + guarded descents + tilted bottleneck moves",
+                 dict(even_guard=0.6, away_tilt=1.0, balance_moves=0.05)),
     "p-hv": ("planner-seeded, before the finer moves", dict(FORMER, sampling="planner")),
     "p-epower": ("planner-seeded, + the norm drawn in 16..256",
                  dict(FORMER, even_power=(16, 256), sampling="planner")),
@@ -178,11 +178,12 @@ ROWS: dict[str, tuple[str, dict | None]] = {
                 dict(even_guard=0.6, balance_moves=0.0, sampling="planner")),
     "p-tilt": ("planner-seeded, + guarded descents, + tilted bottleneck moves",
                dict(even_guard=0.6, away_tilt=1.0, balance_moves=0.0, sampling="planner")),
-    "p-guardbal": ("planner-seeded, HMOBBPSO2 + guarded descents + tilted bottleneck moves",
-                   dict(even_guard=0.6, away_tilt=1.0, sampling="planner")),
-    "balance10": ("balanced descents in 0.1 of the moves", dict(balance_moves=0.1)),
-    "p-balance10": ("planner-seeded, balanced descents in 0.1 of the moves",
-                    dict(balance_moves=0.1, sampling="planner")),
+    "p-guardbal": ("planner-seeded, balanced descents (0.05) + guarded and tilted moves",
+                   dict(even_guard=0.6, away_tilt=1.0, balance_moves=0.05,
+                        sampling="planner")),
+    "balance5": ("balanced descents in 0.05 of the moves", dict(balance_moves=0.05)),
+    "p-balance5": ("planner-seeded, balanced descents in 0.05 of the moves",
+                   dict(balance_moves=0.05, sampling="planner")),
     # tried and dropped
     "awayonly": ("bottleneck moves instead of moves toward interval centres",
                  {**EASE, "clear_moves": 0.0, "unblock_moves": 0.0}),
@@ -202,8 +203,8 @@ DEFAULT_ROWS = ("paper", "norepair", "a100", "uniform", "pm", "moves", "nrep0", 
 #: ``hmobbpso2`` of ``results/ablation-finer.*`` is ``fine`` here)
 FINER_ROWS = ("hv", "epower", "esteps", "fine", "p-hv", "p-epower", "p-esteps", "p-fine")
 #: the balanced descents from the finer moves, and what was tried on the way
-BALANCE_ROWS = ("fine", "hmobbpso2", "guard", "tilt", "guardbal", "balance10", "p-fine",
-                "p-hmobbpso2", "p-guard", "p-tilt", "p-guardbal", "p-balance10")
+BALANCE_ROWS = ("fine", "hmobbpso2", "balance5", "guard", "tilt", "guardbal", "p-fine",
+                "p-hmobbpso2", "p-balance5", "p-guard", "p-tilt", "p-guardbal")
 #: the design slaloms of the unblocking moves (benchmarks/mapgen.py, never held out)
 SLALOMS = ["slalom-101"] + [f"slalom-{s}" for s in range(104, 113)]
 #: the update's rows, from HMOBBPSO2 before issue 12 (maps and MW problems)

@@ -294,4 +294,4 @@ def test_the_descents_grow_longer_and_the_bottleneck_steps_finer_as_the_run_goes
     seen.clear()
     _run(exp1, n_eval=2000, even_steps=80, away_fine=0.0)
     assert {s[0] for s in seen} == {80} and {s[2] for s in seen} == {0.0}
-    assert {s[4:] for s in seen} == {(0.0, 0.0, 0.05, 20)}  # the defaults
+    assert {s[4:] for s in seen} == {(0.0, 0.0, 0.1, 20)}  # the defaults

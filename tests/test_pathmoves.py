@@ -471,20 +471,26 @@ def test_higher_powers_even_many_turns_nearer_to_the_minimax_path(clut):
     assert np.median(np.minimum(higher, gap[16][short])) < 0.5 * np.median(gap[16][short])
 
 
-def test_a_power_pair_is_drawn_per_path_and_a_degenerate_pair_is_the_int(clut, monkeypatch):
+def _spy_on_the_descent(monkeypatch, arg: int) -> list:
+    """The compiled evened descent's argument ``arg`` of every call, in a list that fills."""
     import pymoo_hmobbpso.swarm.pathmoves as module
 
-    iv = free_intervals(clut)
-    X = random_paths(clut, 200, np.random.default_rng(4))
-    X = X[np.all(classes_of(X, iv) >= 0, axis=1)][:40]
-    exponents = []
+    seen = []
     kernel = module._evened_turns
 
     def spy(*args):
-        exponents.append(np.array(args[-2]))
+        seen.append(np.array(args[arg]))
         return kernel(*args)
 
     monkeypatch.setattr(module, "_evened_turns", spy)
+    return seen
+
+
+def test_a_power_pair_is_drawn_per_path_and_a_degenerate_pair_is_the_int(clut, monkeypatch):
+    iv = free_intervals(clut)
+    X = random_paths(clut, 200, np.random.default_rng(4))
+    X = X[np.all(classes_of(X, iv) >= 0, axis=1)][:40]
+    exponents = _spy_on_the_descent(monkeypatch, -2)  # the exponents of the norm
     r1, r2 = np.random.default_rng(5), np.random.default_rng(5)
     one = evened_turns(X, clut, iv, r1, power=16)
     pair = evened_turns(X, clut, iv, r2, power=(16, 16))
@@ -566,19 +572,10 @@ def test_the_bottleneck_and_its_clearance_side_agree_with_shapely(name):
 
 
 def test_guarded_descents_keep_the_bottleneck_ends_on_their_clearance_side(monkeypatch):
-    import pymoo_hmobbpso.swarm.pathmoves as module
-
     problem = PathPlanning(Scenario.builtin("narrow-passage"))
     X, iv = _free_paths(problem, 60, 21)
     assert len(X) >= 40
-    sides = []
-    kernel = module._evened_turns
-
-    def spy(*args):
-        sides.append(np.array(args[-1]))
-        return kernel(*args)
-
-    monkeypatch.setattr(module, "_evened_turns", spy)
+    sides = _spy_on_the_descent(monkeypatch, -1)  # the guarded waypoints' sides
     r1, r2 = np.random.default_rng(5), np.random.default_rng(5)
     plain = evened_turns(X, problem, iv, r1)
     unguarded = evened_turns(X, problem, iv, r2, guard=0.0)
@@ -628,8 +625,7 @@ def test_a_tilted_bottleneck_move_turns_a_squeezed_segment_toward_the_gap():
 def test_guard_and_tilt_refuse_shares_outside_zero_to_one(clut):
     from pymoo_hmobbpso.errors import HMOBBPSOError
 
-    iv = free_intervals(clut)
-    X = np.zeros((2, clut.n_lines))
+    iv, X = free_intervals(clut), np.zeros((2, clut.n_lines))
     with pytest.raises(HMOBBPSOError, match="guard .* must be"):
         evened_turns(X, clut, iv, np.random.default_rng(0), guard=1.5)
     with pytest.raises(HMOBBPSOError, match="tilt .* must be"):

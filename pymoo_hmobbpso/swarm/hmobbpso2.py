@@ -22,8 +22,10 @@ because an ablation at equal evaluations showed it helps (``docs/algorithms.md``
 - for :class:`~pymoo_hmobbpso.PathPlanning`, 4 N path-aware local moves of feasible paths
   per generation (shortcuts, string pulling, moves toward a fitted smooth curve, turns
   clipped to a share of the sharpest, the sharpest turns evened out by a minimax descent
-  inside the free intervals, moves toward the centres of the lines' free intervals, the
-  segment nearest to an obstacle moved away from it, :mod:`pymoo_hmobbpso.swarm.pathmoves`),
+  inside the free intervals, balanced descents of the larger of the largest turn and the
+  clearance, each over a nearby target, moves toward the centres of the lines' free
+  intervals, the segment nearest to an obstacle moved away from it,
+  :mod:`pymoo_hmobbpso.swarm.pathmoves`),
   part of them from the shortest path of each route class
   (:mod:`pymoo_hmobbpso.swarm.pathclasses`), and, for paths that still collide, one end of
   a colliding segment moved into a free interval; an initial sampling of 20 N smooth random
@@ -331,7 +333,7 @@ class HMOBBPSO2(Algorithm):
         Share of the path moves that are balanced descents: Gauss-Newton iterations on a
         smooth stand-in for the larger of the path's largest turn and its clearance, each
         over a nearby target, so the path moves to a nearby point of the front, better in
-        both where it can (``pathmoves.balanced_descents``; default 0.05; 0 was the former
+        both where it can (``pathmoves.balanced_descents``; default 0.1; 0 was the former
         default), once a collision-free path is known. The smoothest path at a clearance
         turns as much at several waypoints and keeps that clearance at several segments,
         which no other move reaches.
@@ -343,7 +345,7 @@ class HMOBBPSO2(Algorithm):
     later one replacing an earlier one (centres, bottleneck, fitted curve, clipped turns,
     evened turns, balanced descents, unblocking), so with the defaults about 0.06 of the
     moves are centre moves, 0.07 bottleneck moves, 0.09 fitted-curve moves, 0.11 clipped
-    turns, 0.38 evened turns and 0.05 balanced descents.
+    turns, 0.36 evened turns and 0.1 balanced descents.
     class_moves
         Share of the path moves that start from the shortest known path of a route class
         (:mod:`pymoo_hmobbpso.swarm.pathclasses`) instead of an archive member (default 0.3).
@@ -399,7 +401,7 @@ class HMOBBPSO2(Algorithm):
         even_guard: float = 0.0,
         away_fine: float = 1e-3,
         away_tilt: float = 0.0,
-        balance_moves: float = 0.05,
+        balance_moves: float = 0.1,
         balance_steps: int = 20,
         class_moves: float = 0.3,
         sparse_moves: bool = True,
