@@ -681,6 +681,7 @@ def test_balanced_descents_refuse_bad_settings(clut):
     iv = free_intervals(clut)
     X = np.zeros((2, clut.n_lines))
     rng = np.random.default_rng(0)
+    assert balanced_descents(X[:0], clut, iv, rng).shape == (0, clut.n_lines)  # no paths
     with pytest.raises(HMOBBPSOError, match="steps must be an integer >= 1"):
         balanced_descents(X, clut, iv, rng, steps=0)
     with pytest.raises(HMOBBPSOError, match="power .* must be an integer >= 16"):

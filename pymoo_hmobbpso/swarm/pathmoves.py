@@ -503,6 +503,8 @@ def balanced_descents(X: np.ndarray, problem, intervals: list[np.ndarray],
     spread = check_float(spread, "spread", 0.0)
     Y = np.ascontiguousarray(np.atleast_2d(np.asarray(X, dtype=float)))
     n, m = Y.shape
+    if n == 0:
+        return Y.copy()
     P = _packed(intervals)
     idx = _interval_index(Y, P.lo, P.hi, P.start)
     xl, xu = np.asarray(problem.xl, dtype=float), np.asarray(problem.xu, dtype=float)
