@@ -491,13 +491,16 @@ def test_a_power_pair_is_drawn_per_path_and_a_degenerate_pair_is_the_int(clut, m
     X = random_paths(clut, 200, np.random.default_rng(4))
     X = X[np.all(classes_of(X, iv) >= 0, axis=1)][:40]
     exponents = _spy_on_the_descent(monkeypatch, -2)  # the exponents of the norm
-    r1, r2 = np.random.default_rng(5), np.random.default_rng(5)
+    r1, r2, r3 = (np.random.default_rng(5) for _ in range(3))
     one = evened_turns(X, clut, iv, r1, power=16)
     pair = evened_turns(X, clut, iv, r2, power=(16, 16))
-    assert np.array_equal(one, pair) and r1.random() == r2.random()  # (p, p) draws nothing
+    assert np.array_equal(one, pair) and r1.random() == r2.random()
+    evened_turns(X, clut, iv, r3, power=(16, 32))  # a drawn power: n draws more, no other
+    r1.random(len(X) - 1)
+    assert r1.random() == r3.random()  # so the int and (p, p) draw none
     mixed = evened_turns(X, clut, iv, np.random.default_rng(5), power=(16, 256))
     assert np.all(exponents[0] == 15) and np.all(exponents[1] == 15)
-    drawn = exponents[2] + 1  # the powers, one per path, log-uniform in 16..256
+    drawn = exponents[-1] + 1  # the powers, one per path, log-uniform in 16..256
     assert len(X) >= 15 and len(np.unique(drawn)) > len(X) // 2
     assert drawn.min() >= 16 and drawn.max() <= 256
     assert np.mean(drawn < 64) > 0.3 and np.mean(drawn >= 64) > 0.3
@@ -577,10 +580,11 @@ def test_guarded_descents_keep_the_bottleneck_ends_on_their_clearance_side(monke
     assert len(X) >= 40
     sides = _spy_on_the_descent(monkeypatch, -1)  # the guarded waypoints' sides
     r1, r2 = np.random.default_rng(5), np.random.default_rng(5)
-    plain = evened_turns(X, problem, iv, r1)
-    unguarded = evened_turns(X, problem, iv, r2, guard=0.0)
-    assert np.array_equal(plain, unguarded) and r1.random() == r2.random()  # no draw
+    evened_turns(X, problem, iv, r1, guard=0.0)
     assert not sides[0].any()
+    evened_turns(X, problem, iv, r2, guard=1.0)  # the rows drawn, then one tie per row
+    r1.random(2 * len(X))
+    assert r1.random() == r2.random()  # so without the guard nothing more is drawn
     E = evened_turns(X, problem, iv, np.random.default_rng(6), guard=1.0)
     side = sides[-1]
     D = _segment_clearances(problem, X)
@@ -659,6 +663,37 @@ def test_balanced_descents_never_give_up_either_objective_and_mostly_gain_both(n
     assert np.all(problem.evaluate(E, return_values_of=["G"])[:, 0] <= 0)
 
 
+def test_a_straight_free_path_has_nothing_to_balance():
+    """S-T free of the one block beside it: the straight path is the smoothest, and the
+    descent returns it as it is (a turn of 1e-7 would buy clearance, and roughen it)."""
+    problem = PathPlanning(Scenario((0, 50), (100, 50), [[(40, 53), (60, 53), (60, 60),
+                                                          (40, 60)]], name="beside"))
+    X = np.zeros((3, problem.n_lines))
+    E = balanced_descents(X, problem, free_intervals(problem), np.random.default_rng(0),
+                          spread=0.0)
+    assert np.array_equal(E, X)
+
+
+def test_path_moves_balance_every_candidate_when_asked(monkeypatch):
+    import pymoo_hmobbpso.swarm.pathmoves as module
+
+    problem = PathPlanning(Scenario.builtin("narrow-passage"))
+    X, iv = _free_paths(problem, 30, 23)
+    rows = []
+    real = module.balanced_descents
+
+    def spy(S, *args, **kwargs):
+        rows.append((len(S), kwargs["steps"]))
+        return real(S, *args, **kwargs)
+
+    monkeypatch.setattr(module, "balanced_descents", spy)
+    B, origin = path_moves(X, 0, problem.xl, problem.xu, np.random.default_rng(2),
+                           intervals=iv, problem=problem, origin=np.arange(len(X)),
+                           balance=1.0, balance_steps=7)
+    assert rows == [(len(X), 7)] and np.array_equal(origin, np.arange(len(X)))
+    assert np.mean(np.any(B != X, axis=1)) > 0.9
+
+
 def test_longer_balanced_descents_end_nearer_the_balance():
     """More iterations: a smaller larger ratio max(turn / T, C / clearance) on most paths
     (the descent converges; one iteration is far from it)."""
@@ -686,8 +721,16 @@ def test_balanced_descents_refuse_bad_settings(clut):
         balanced_descents(X, clut, iv, rng, steps=0)
     with pytest.raises(HMOBBPSOError, match="power .* must be an integer >= 16"):
         balanced_descents(X, clut, iv, rng, power=8)
-    with pytest.raises(HMOBBPSOError, match="spread must be"):
-        balanced_descents(X, clut, iv, rng, spread=-0.1)
+    for spread in (-0.1, 6.0):  # e^spread must stay a number
+        with pytest.raises(HMOBBPSOError, match="spread must be"):
+            balanced_descents(X, clut, iv, rng, spread=spread)
+    for probe in (0.0, float("nan")):
+        with pytest.raises(HMOBBPSOError, match="probe .* must be"):
+            balanced_descents(X, clut, iv, rng, probe=probe)
+    for move in (balanced_descents, bottleneck_sides):  # one column per line
+        with pytest.raises(HMOBBPSOError, match="X must have shape"):
+            move(np.zeros((2, clut.n_lines + 1)), clut, *((iv,) if move is balanced_descents
+                                                       else ()), rng)
     for kw, what in (({"balance_moves": 1.5}, "balance_moves"),
                      ({"balance_steps": 0}, "balance_steps"),
                      ({"balance_steps": 10**5}, "balance_steps must be at most")):

@@ -51,7 +51,8 @@ def bottlenecks(Y, xs, origin, target, u, normal, tie, h, verts, offsets, owner,
                 walls, use_walls, use_index, nbox, child, lo, hi, perm, nown, slack,
                 n_obstacles):  # pragma: no cover - compiled
     """Each path's bottleneck segment (n,) and whether its free ends gain clearance moving
-    up (+y') rather than down (n,), as :func:`away` finds them (same arguments)."""
+    up (+y') rather than down (n,), as :func:`away` finds them (the frame, ``tie``, ``h``
+    and the obstacles as :func:`away` takes them)."""
     n, m = Y.shape
     stamp = np.full(max(n_obstacles, 1), -1, np.int64)
     sid = 0
@@ -192,7 +193,7 @@ def _add_term(g, A, res, ws, cols, vals, k, m):  # pragma: no cover - compiled
 @cached_njit(nogil=True, inline="always")
 def _banded_solve(A, x, m):  # pragma: no cover - compiled
     """x = A^-1 x for A symmetric positive definite of bandwidth 2 (its lower band, A[j,
-    2 - o] = A[j, j - o]), by Cholesky in place."""
+    2 - o] = A[j, j - o], with A[0, 0:2] and A[1, 0] zero), by Cholesky in place."""
     for j in range(m):  # A[j, 0] = L[j, j - 2], A[j, 1] = L[j, j - 1], A[j, 2] = L[j, j]
         if j >= 2:
             A[j, 0] = A[j, 0] / A[j - 2, 2]
@@ -248,7 +249,7 @@ def balanced(Y, L, H, dx, xs, origin, target, u, normal, T, C, k, power, h, vert
         best = _balance(th, d, T[r], C[r], 2)[1]
         scale = 1.0
         for it in range(k[r]):
-            p = min(power, int(round(16.0 * 2.0 ** (it / 3.0))))
+            p = int(round(min(float(power), 16.0 * 2.0 ** (it / 3.0))))
             f, big = _balance(th, d, T[r], C[r], p)
             cut = max(0.3, 1e-6 ** (1.0 / (p - 2)))  # weights below 1e-6 left out
             _fill_waypoints(W, y[1:m + 1], xs, origin, target, u, normal)

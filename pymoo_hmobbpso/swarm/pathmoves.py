@@ -263,8 +263,9 @@ def evened_turns(X: np.ndarray, problem, intervals: list[np.ndarray],
     higher the power, the closer its optimum is to the minimax path, and the slower its
     descent is to get there. With probability ``guard`` a path's bottleneck segment (see
     :func:`bottleneck_sides`) is guarded: its free ends may move only to the side on which
-    that segment gains clearance, so the turns even out without giving up the path's
-    clearance there (the smoothest paths at a given clearance)."""
+    that segment gains clearance, so the turns even out mostly without giving up the path's
+    clearance (a loss is less likely, not impossible: another segment can become the
+    bottleneck, and a large step can pass the probe's side)."""
     steps = check_int(steps, "steps", 1)
     guard = check_probability(guard, "guard (the share of guarded descents)")
     lo_p, hi_p = int_range(power, "power (of the norm of the turns)", 2, 2**16)
@@ -419,7 +420,8 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
     for the safety objective, whose value is that one segment's clearance: waypoints in
     the middle of their intervals can still have a segment that cuts an obstacle's corner
     between two lines. Reads the map's geometry (the clearance of m + 3 segments per path,
-    as :meth:`~pymoo_hmobbpso.model.PathModel.segment_collisions_and_clearance` gives it),
+    m + 7 when tilted, as :meth:`~pymoo_hmobbpso.model.PathModel.segment_collisions_and_clearance`
+    gives it),
     not the problem's evaluations; one compiled pass over the paths. With probability
     ``fine`` a path's share is log-uniform in [``finest``, 1) instead of uniform in
     [0, 1): mostly small steps, for the precision a converged front needs. With
@@ -433,6 +435,7 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
     n, m = Y.shape
     h = probe * float(np.mean(problem.xu - problem.xl))
     fine = check_probability(fine, "fine (the probability of a fine step)")
+    tilt = check_probability(tilt, "tilt (the probability of a tilted move)")
     tie, share = random_state.random(n), random_state.random(n)
     if fine > 0.0:
         finest = check_float(finest, "finest (the smallest fine share)", 0.0, 1.0,
@@ -442,7 +445,6 @@ def away_from_obstacles(X: np.ndarray, problem, intervals: list[np.ndarray],
     P = _packed(intervals)
     frame, geo = _map_args(problem)
     K = _interval_index(Y, P.lo, P.hi, P.start)
-    tilt = check_probability(tilt, "tilt (the probability of a tilted move)")
     tilted = random_state.random(n) < tilt if tilt > 0.0 else np.zeros(n, dtype=np.bool_)
     away(Y, *frame, tie, share, tilted, h, K, P.lo, P.hi, P.start, *geo)
     return Y
@@ -469,7 +471,7 @@ def bottleneck_sides(X: np.ndarray, problem, random_state: np.random.Generator,
     finds them."""
     from pymoo_hmobbpso.swarm._mapkernels import bottlenecks
 
-    Y = np.atleast_2d(np.asarray(X, dtype=float))
+    Y = problem.check_X(np.atleast_2d(np.asarray(X, dtype=float)))
     h = probe * float(np.mean(problem.xu - problem.xl))
     tie = random_state.random(len(Y))
     frame, geo = _map_args(problem)
@@ -486,7 +488,9 @@ def balanced_descents(X: np.ndarray, problem, intervals: list[np.ndarray],
     the bounds). C is the path's clearance and T its largest turn times e^u, u uniform in
     [-``spread``, ``spread``], so the descent moves to a nearby point of the front, both
     objectives better where it can. The result is the iterate whose larger ratio is least
-    (the path itself when none is below 1).
+    (the path itself when none is below its own); with ``spread`` 0 it is never rougher and
+    never less clear than the path. A straight path (largest turn below 1e-9) is returned
+    as it is: there is nothing to balance.
 
     The move for fronts where smoothness and safety are traded against each other: the
     smoothest path at a clearance turns as much at several waypoints and keeps that
@@ -500,8 +504,9 @@ def balanced_descents(X: np.ndarray, problem, intervals: list[np.ndarray],
 
     steps = check_int(steps, "steps", 1)
     power = check_int(power, "power (of the norm)", 16)
-    spread = check_float(spread, "spread", 0.0)
-    Y = np.ascontiguousarray(np.atleast_2d(np.asarray(X, dtype=float)))
+    spread = check_float(spread, "spread", 0.0, 5.0)
+    probe = check_float(probe, "probe (the clearance probe's shift)", 0.0, 0.1, low_open=True)
+    Y = np.ascontiguousarray(problem.check_X(np.atleast_2d(np.asarray(X, dtype=float))))
     n, m = Y.shape
     if n == 0:
         return Y.copy()
@@ -521,7 +526,7 @@ def balanced_descents(X: np.ndarray, problem, intervals: list[np.ndarray],
     extent = float(np.mean(xu - xl))
     C = np.where(cv.sum(axis=1) > 0, 1e-3 * extent, np.maximum(clearance.min(axis=1), 1e-9))
     T = np.maximum(largest, 1e-6) * np.exp(random_state.uniform(-spread, spread, n))
-    k = random_state.integers(1, steps + 1, size=n)
+    k = np.where(largest < 1e-9, 0, random_state.integers(1, steps + 1, size=n))
     frame, geo = _map_args(problem)
     return balanced(Y, L, H, dx, *frame, T, C, k, power, probe * extent, *geo)
 
