@@ -24,13 +24,16 @@ Error = type[Exception]
 
 
 def check_int(value: Any, what: str, minimum: int | None = None,
-              error: Error = HMOBBPSOError) -> int:
-    """``value`` as an ``int`` (a bool is not an integer); at least ``minimum`` if given."""
+              error: Error = HMOBBPSOError, *, maximum: int | None = None) -> int:
+    """``value`` as an ``int`` (a bool is not an integer); at least ``minimum`` and at most
+    ``maximum`` if given."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         rule = "an integer" if minimum is None else f"an integer >= {minimum}"
         raise error(f"{what} must be {rule}, got {value!r}")
     if minimum is not None and value < minimum:
         raise error(f"{what} must be an integer >= {minimum}, got {value!r}")
+    if maximum is not None and value > maximum:
+        raise error(f"{what} must be at most {maximum}, got {value!r}")
     return int(value)
 
 
@@ -41,15 +44,13 @@ def int_range(value: Any, what: str, minimum: int | None = None,
     if isinstance(value, (tuple, list)):
         if len(value) != 2:
             raise error(f"{what} must be an integer or a pair (lo, hi) of them, got {value!r}")
-        pair = tuple(check_int(v, what, minimum, error) for v in value)
+        pair = tuple(check_int(v, what, minimum, error, maximum=maximum) for v in value)
         if pair[0] > pair[1]:
             raise error(f"{what} must be a pair (lo, hi) with lo <= hi, got {value!r}")
     elif isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise error(f"{what} must be an integer or a pair (lo, hi) of them, got {value!r}")
     else:
-        pair = (check_int(value, what, minimum, error),) * 2
-    if maximum is not None and pair[1] > maximum:
-        raise error(f"{what} must be at most {maximum}, got {value!r}")
+        pair = (check_int(value, what, minimum, error, maximum=maximum),) * 2
     return pair[0], pair[1]
 
 

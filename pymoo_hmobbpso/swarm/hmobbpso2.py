@@ -451,9 +451,7 @@ class HMOBBPSO2(Algorithm):
         self.away_fine = check_float(away_fine, "away_fine", 0.0, 1.0, high_open=True)
         self.away_tilt = check_probability(away_tilt, "away_tilt")
         self.balance_moves = check_probability(balance_moves, "balance_moves")
-        self.balance_steps = check_int(balance_steps, "balance_steps", 1)
-        if self.balance_steps > 10**4:
-            raise HMOBBPSOError(f"balance_steps must be at most 10000, got {balance_steps!r}")
+        self.balance_steps = check_int(balance_steps, "balance_steps", 1, maximum=10**4)
         self.class_moves = check_probability(class_moves, "class_moves")
         self.sparse_moves = bool(sparse_moves)
         self.blend_moves = check_probability(blend_moves, "blend_moves")
