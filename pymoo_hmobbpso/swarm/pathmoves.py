@@ -54,6 +54,12 @@ def _padded(X: np.ndarray) -> np.ndarray:
     return Y
 
 
+def _turns(Y: np.ndarray, dx: np.ndarray) -> np.ndarray:
+    """The turns (radians, signed) of the padded paths ``Y`` (n, m + 2) whose lines are
+    ``dx`` apart: (n, m + 1), the start heading against ST first."""
+    return np.diff(np.arctan2(np.diff(Y, axis=1), dx), axis=1, prepend=0.0)
+
+
 def shortcut(X: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
     """Each row k of ``X`` (n, m) with its waypoints strictly between ``i[k]`` and ``j[k]`` on
     the straight segment between those two (indices into S = 0, lines 1..m, T = m + 1)."""
@@ -228,8 +234,7 @@ def clipped_turns(X: np.ndarray, problem, random_state: np.random.Generator) -> 
     Y = _padded(X)
     xs = problem.all_x  # S, the lines, T along ST
     dx = np.diff(xs)
-    phi = np.arctan2(np.diff(Y, axis=1), dx)  # (n, m + 1) headings
-    theta = np.diff(phi, axis=1, prepend=0.0)  # the turns, the start's against ST first
+    theta = _turns(Y, dx)
     cap = np.abs(theta).max(axis=1, keepdims=True) * random_state.uniform(0.5, 1.0, (len(Y), 1))
     phi = np.cumsum(np.clip(theta, -cap, cap), axis=1)
     phi = np.clip(phi, -1.4, 1.4)
@@ -520,8 +525,7 @@ def balanced_descents(X: np.ndarray, problem, intervals: list[np.ndarray],
     H[rows, cols] = np.minimum(H[rows, cols], P.hi[q])
     L, H = np.minimum(L, Y), np.maximum(H, Y)
     dx = np.diff(problem.all_x)
-    heading = np.arctan2(np.diff(_padded(Y), axis=1), dx)
-    largest = np.abs(np.diff(heading, axis=1, prepend=0.0)).max(axis=1)
+    largest = np.abs(_turns(_padded(Y), dx)).max(axis=1)
     cv, clearance = problem.segment_collisions_and_clearance(Y)
     extent = float(np.mean(xu - xl))
     C = np.where(cv.sum(axis=1) > 0, 1e-3 * extent, np.maximum(clearance.min(axis=1), 1e-9))
