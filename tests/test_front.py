@@ -96,6 +96,7 @@ def small_fronts():
     problem = PathPlanning(small_map(), n_lines=4)
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(front_module, "_net", lambda problem, X, F: (X, F))
+        mp.setattr(front_module, "_polished", lambda problem, X, F: (X, F))
         return (problem, pareto_front_of(problem, resolution=15, refine=False, cache=False),
                 pareto_front_of(problem, resolution=15, cache=False))
 
@@ -310,27 +311,65 @@ def test_refined_front_goes_below_the_lattice_in_every_objective(small_fronts):
 #: Paths of benchmark runs that beat the version-2 front (FRONT_ALGORITHM = 2) by 0.011 on
 #: narrow-passage (NSGA-II, seed 13) and 0.010 on cluttered (HMOBBPSO2, seed 5), where its
 #: (smoothness, safety) boundary lay inside the true one, and by 0.021 on paper-exp2
-#: (HMOBBPSO2, seed 28), in the interior of a homotopy class; and one that beat the
-#: version-3 front by 0.0097 on nonconvex (HMOBBPSO2, seed 5: shorter at its turn and
-#: clearance than any point of its class, bounds no step of version 3 asked for).
-BEATERS = {
-    "nonconvex": [6.615226906815, 13.531328070416, 19.678511310155, 20.875115246285,
-                  21.275197354619, 20.981579638731, 13.914028749420, 6.957014374710],
-    "paper-exp2": [3.480243528276, 10.471395645041, 13.251380207515, 13.845969457165,
-                   13.400572869425, 12.913416395742, 12.435018989827, 8.547631101975],
-    "narrow-passage": [0.475399736953, 1.41609411019, 2.238336813658, 2.691094679596,
-                       2.717858203969, 2.30969334239, 1.602134832398, 0.774743960187],
-    "cluttered": [5.352379769843, 6.308722137154, 7.317427566562, 8.024480686822,
-                  6.952657077803, 3.670682218904, -0.956129417411, -2.956803351435],
-}
+#: (HMOBBPSO2, seed 28), in the interior of a homotopy class; one that beat the version-3
+#: front by 0.0097 on nonconvex (HMOBBPSO2, seed 5: shorter at its turn and clearance than
+#: any point of its class, bounds no step of version 3 asked for); and two that beat the
+#: version-4 front by 0.0149 on paper-exp2 (HMOBBPSO2 + planner, seed 27) and 0.0078 on
+#: nonconvex (HMOBBPSO2, seed 22), smoothest paths at their clearance that the balanced
+#: descents reached and no SLSQP refinement did.
+BEATERS = [
+    ("nonconvex", [6.615226906815, 13.531328070416, 19.678511310155, 20.875115246285,
+                   21.275197354619, 20.981579638731, 13.914028749420, 6.957014374710]),
+    ("paper-exp2", [3.480243528276, 10.471395645041, 13.251380207515, 13.845969457165,
+                    13.400572869425, 12.913416395742, 12.435018989827, 8.547631101975]),
+    ("narrow-passage", [0.475399736953, 1.41609411019, 2.238336813658, 2.691094679596,
+                        2.717858203969, 2.30969334239, 1.602134832398, 0.774743960187]),
+    ("cluttered", [5.352379769843, 6.308722137154, 7.317427566562, 8.024480686822,
+                   6.952657077803, 3.670682218904, -0.956129417411, -2.956803351435]),
+    ("paper-exp2", [2.799205979259, 9.009232724173, 13.961858359285, 15.800533091307,
+                    14.909103902021, 13.079586005234, 11.952871960788, 7.909224528308]),
+    ("nonconvex", [3.07327612206, 9.953597129189, 19.465449264751, 24.302624324096,
+                   25.816136040841, 24.344930994845, 19.564219043638, 10.156879829553]),
+]
 
 
-@pytest.mark.parametrize("name", sorted(BEATERS))
-def test_shipped_front_covers_paths_that_beat_its_predecessor(shipped, name):
+@pytest.mark.parametrize("name, x", BEATERS, ids=[f"{n}-{k}" for k, (n, _) in
+                                                 enumerate(BEATERS)])
+def test_shipped_front_covers_paths_that_beat_its_predecessors(shipped, name, x):
     problem = PathPlanning(Scenario.builtin(name))
-    out = problem.evaluate(np.array([BEATERS[name]]), return_as_dictionary=True)
+    out = problem.evaluate(np.array([x]), return_as_dictionary=True)
     assert out["G"][0, 0] <= 0
     assert additive_epsilon(shipped[name].F, out["F"]) <= 0.005
+
+
+def test_polish_adds_verified_points_and_keeps_every_point_covered(monkeypatch):
+    """The path moves add collision-free points that evaluate exactly to their F, every
+    point given stays weakly dominated, the HV rises, and the same front comes every time."""
+    from pymoo.indicators.hv import HV
+
+    problem = PathPlanning(small_map(), n_lines=4)
+    polish = front_module._polished
+    monkeypatch.setattr(front_module, "_polished", lambda problem, X, F: (X, F))
+    before = pareto_front_of(problem, resolution=15, cache=False)
+    X, F = polish(problem, before.X, before.F_all, rounds=2)
+    out = problem.evaluate(X, return_as_dictionary=True)
+    assert np.all(out["G"][:, 0] <= 0) and np.array_equal(out["F"], F)
+    assert additive_epsilon(F, before.F_all) <= 0.0
+    lo, hi = before.F_all.min(axis=0), before.F_all.max(axis=0)
+    hv = HV(ref_point=np.full(3, 1.1))
+    assert hv((F - lo) / (hi - lo)) > hv((before.F_all - lo) / (hi - lo)) * (1 + 1e-4)
+    X2, F2 = polish(problem, before.X, before.F_all, rounds=2)
+    assert np.array_equal(X2, X) and np.array_equal(F2, F)
+
+
+def test_polish_leaves_a_problem_without_lines_alone():
+    """Where the moves do not apply (no lines perpendicular to S-T), nothing is moved."""
+    class Frame:
+        line_x = None
+
+    X, F = np.ones((3, 2)), np.ones((3, 3))
+    Xp, Fp = front_module._polished(Frame(), X, F)
+    assert Xp is X and Fp is F
 
 
 def test_gap_jobs_bisect_exactly_the_wide_gaps():
@@ -364,6 +403,7 @@ def test_boundary_pushes_the_smoothness_safety_projection_out(monkeypatch):
     boundary = front_module._boundary
     monkeypatch.setattr(front_module, "_boundary", lambda problem, X, F: (X, F))
     monkeypatch.setattr(front_module, "_net", lambda problem, X, F: (X, F))
+    monkeypatch.setattr(front_module, "_polished", lambda problem, X, F: (X, F))
     before = pareto_front_of(problem, resolution=15, cache=False)
     X, F = boundary(problem, before.X, before.F_all)
     out = problem.evaluate(X, return_as_dictionary=True)
@@ -381,6 +421,7 @@ def test_net_covers_the_shortest_paths_under_any_bounds(monkeypatch):
     problem = PathPlanning(small_map(), n_lines=3)
     net = front_module._net
     monkeypatch.setattr(front_module, "_net", lambda problem, X, F: (X, F))
+    monkeypatch.setattr(front_module, "_polished", lambda problem, X, F: (X, F))
     before = pareto_front_of(problem, resolution=9, cache=False)
     h = 0.03
     X, F = net(problem, before.X, before.F_all, h=h, grid=4)

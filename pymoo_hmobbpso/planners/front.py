@@ -41,7 +41,7 @@ __all__ = ["FRONT_RESOLUTION", "ParetoFront", "front_cache_dir", "pareto_front_o
 FRONT_RESOLUTION = 100
 
 #: Version of the front algorithm; part of the cache key (bump it when the result changes).
-FRONT_ALGORITHM = 4
+FRONT_ALGORITHM = 5
 
 #: Normalised step of :func:`_boundary`: the thinning of the pushed points and the largest
 #: gap it leaves between neighbours of a two-objective projection of the front.
@@ -64,6 +64,12 @@ NET_CLASS_SHARE = 0.02
 #: Most refinements of the net: a bound on its time (about 10 ms each) for a front it
 #: cannot cover; the built-in maps take 800-3,000.
 NET_MOST = 10_000
+
+#: Rounds of path moves from every point of the three-objective front (:func:`_polished`).
+POLISH_ROUNDS = 6
+
+#: Seed of the polish's random moves: the same front on every call.
+POLISH_SEED = 20261224
 
 #: Where the fronts of the built-in maps are shipped (inside the package, so in the wheel).
 SHIPPED_DIR = Path(__file__).with_name("fronts")
@@ -918,6 +924,38 @@ def _net(problem: PathModel, X: np.ndarray, F: np.ndarray, h: float = NET_STEP,
     return np.vstack([X, pool.X[new]])[keep], np.vstack([F, pool.F[new]])[keep]
 
 
+def _polished(problem: PathModel, X: np.ndarray, F: np.ndarray,
+              rounds: int = POLISH_ROUNDS) -> tuple[np.ndarray, np.ndarray]:
+    """The front (three objectives) after ``rounds`` rounds of local path moves, one from
+    each of its points per round, the improved paths merged in.
+
+    The moves are HMOBBPSO2's with its default shares (``swarm.pathmoves.path_moves``:
+    shortcuts and pulls, moves toward interval centres, bottleneck moves, fitted curves,
+    clipped and evened turns, balanced descents), seeded by :data:`POLISH_SEED`. They reach
+    points that every refinement above misses: smoothest paths at a clearance that turn
+    as much at several waypoints and keep that clearance at several segments (a minimax
+    optimum SLSQP's smooth stand-ins only near). A move kept must be collision-free and
+    not weakly dominated by its own start; the merge is :func:`_merged`. Nothing is done
+    where the moves do not apply (a problem without lines perpendicular to S-T).
+    """
+    from pymoo_hmobbpso.swarm.pathmoves import free_intervals, path_moves
+
+    if getattr(problem, "line_x", None) is None or not len(X):
+        return X, F
+    intervals = free_intervals(problem)
+    rng = np.random.default_rng(POLISH_SEED)
+    for _ in range(rounds):
+        Y, _ = path_moves(X, 0, problem.xl, problem.xu, rng, intervals=intervals,
+                          problem=problem, origin=np.arange(len(X)), clear=0.2, away=0.2,
+                          fit=0.2, clip=0.2, even=0.4, even_steps=250,
+                          even_power=(16, 256), away_fine=1.0, balance=0.1)
+        Fy, ok = _evaluate(problem, Y)
+        ok &= ~np.all(F <= Fy, axis=1)  # weakly dominated by its start: no gain
+        keep = _merged(F, Fy[ok])
+        X, F = np.vstack([X, Y[ok]])[keep], np.vstack([F, Fy[ok]])[keep]
+    return X, F
+
+
 def _compute(problem: PathModel, objectives: tuple[str, ...], K: int,
              refine: bool, extra: ParetoFront | None = None, band: int = 0) -> ParetoFront:
     """The front; ``extra`` (the refined three-objective front, for a two-objective one) adds
@@ -951,6 +989,7 @@ def _compute(problem: PathModel, objectives: tuple[str, ...], K: int,
         if len(objectives) == 3:
             X, F = _boundary(problem, X, F)
             X, F = _net(problem, X, F)
+            X, F = _polished(problem, X, F)
     order = np.lexsort(F[:, cols][:, ::-1].T)
     X, F = X[order], F[order]
     return ParetoFront(F=F[:, cols].copy(), X=X.copy(), objectives=objectives, F_all=F.copy(),
