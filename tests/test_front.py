@@ -345,30 +345,22 @@ def test_shipped_front_covers_paths_that_beat_its_predecessors(shipped, name, x)
 def test_polish_adds_verified_points_and_keeps_every_point_covered(monkeypatch):
     """The path moves add collision-free points that evaluate exactly to their F, every
     point given stays weakly dominated, the HV rises, and the same front comes every time."""
-    from pymoo.indicators.hv import HV
-
     problem = PathPlanning(small_map(), n_lines=4)
     polish = front_module._polished
     monkeypatch.setattr(front_module, "_polished", lambda problem, X, F: (X, F))
     before = pareto_front_of(problem, resolution=15, cache=False)
     X, F = polish(problem, before.X, before.F_all, rounds=2)
-    out = problem.evaluate(X, return_as_dictionary=True)
-    assert np.all(out["G"][:, 0] <= 0) and np.array_equal(out["F"], F)
-    assert additive_epsilon(F, before.F_all) <= 0.0
-    lo, hi = before.F_all.min(axis=0), before.F_all.max(axis=0)
-    hv = HV(ref_point=np.full(3, 1.1))
-    assert hv((F - lo) / (hi - lo)) > hv((before.F_all - lo) / (hi - lo)) * (1 + 1e-4)
+    assert_verified_and_higher(problem, X, F, before.F_all)
     X2, F2 = polish(problem, before.X, before.F_all, rounds=2)
     assert np.array_equal(X2, X) and np.array_equal(F2, F)
 
 
 def test_polish_leaves_a_problem_without_lines_alone():
     """Where the moves do not apply (no lines perpendicular to S-T), nothing is moved."""
-    class Frame:
-        line_x = None
-
-    X, F = np.ones((3, 2)), np.ones((3, 3))
-    Xp, Fp = front_module._polished(Frame(), X, F)
+    problem = PathPlanning(small_map(), n_lines=3)
+    problem.line_x = None  # as a route frame has it
+    X, F = np.ones((3, 3)), np.ones((3, 3))
+    Xp, Fp = front_module._polished(problem, X, F)
     assert Xp is X and Fp is F
 
 
@@ -394,11 +386,22 @@ def test_gap_jobs_bisect_exactly_the_wide_gaps():
             assert np.all(F[k] <= F3 + 1e-12) and d[k] >= dk - 1e-12
 
 
+def assert_verified_and_higher(problem, X, F, before):
+    """X is collision-free and evaluates exactly to F, F weakly dominates every row of
+    ``before`` and has a higher HV (in ``before``'s normalisation)."""
+    from pymoo.indicators.hv import HV
+
+    out = problem.evaluate(X, return_as_dictionary=True)
+    assert np.all(out["G"][:, 0] <= 0) and np.array_equal(out["F"], F)
+    assert additive_epsilon(F, before) <= 0.0
+    lo, hi = before.min(axis=0), before.max(axis=0)
+    hv = HV(ref_point=np.full(3, 1.1))
+    assert hv((F - lo) / (hi - lo)) > hv((before - lo) / (hi - lo)) * (1 + 1e-4)
+
+
 def test_boundary_pushes_the_smoothness_safety_projection_out(monkeypatch):
     """On a small map the boundary step adds verified points, keeps every point it was
     given or one that dominates it, and raises the HV."""
-    from pymoo.indicators.hv import HV
-
     problem = PathPlanning(small_map(), n_lines=4)
     boundary = front_module._boundary
     monkeypatch.setattr(front_module, "_boundary", lambda problem, X, F: (X, F))
@@ -406,12 +409,7 @@ def test_boundary_pushes_the_smoothness_safety_projection_out(monkeypatch):
     monkeypatch.setattr(front_module, "_polished", lambda problem, X, F: (X, F))
     before = pareto_front_of(problem, resolution=15, cache=False)
     X, F = boundary(problem, before.X, before.F_all)
-    out = problem.evaluate(X, return_as_dictionary=True)
-    assert np.all(out["G"][:, 0] <= 0) and np.array_equal(out["F"], F)
-    assert additive_epsilon(F, before.F_all) <= 0.0
-    lo, hi = before.F_all.min(axis=0), before.F_all.max(axis=0)
-    hv = HV(ref_point=np.full(3, 1.1))
-    assert hv((F - lo) / (hi - lo)) > hv((before.F_all - lo) / (hi - lo)) * (1 + 1e-4)
+    assert_verified_and_higher(problem, X, F, before.F_all)
 
 
 def test_net_covers_the_shortest_paths_under_any_bounds(monkeypatch):

@@ -938,9 +938,9 @@ def _polished(problem: PathModel, X: np.ndarray, F: np.ndarray,
     not weakly dominated by its own start; the merge is :func:`_merged`. Nothing is done
     where the moves do not apply (a problem without lines perpendicular to S-T).
     """
-    from pymoo_hmobbpso.swarm.pathmoves import free_intervals, path_moves
+    from pymoo_hmobbpso.swarm.pathmoves import free_intervals, path_moves, supports_path_moves
 
-    if getattr(problem, "line_x", None) is None or not len(X):
+    if not supports_path_moves(problem) or not len(X):
         return X, F
     intervals = free_intervals(problem)
     rng = np.random.default_rng(POLISH_SEED)
@@ -1094,9 +1094,10 @@ def pareto_front_of(problem: PathModel, objectives=OBJECTIVES,
         each homotopy class's bottleneck extremes (:func:`_extended`); then convex
         combinations of neighbouring members of a class (:func:`_interpolated`); with
         three objectives then the (smoothness, safety) boundary pushed out and the gaps of
-        the two-objective projections bisected (:func:`_boundary`), and last the shortest
-        paths of the large homotopy classes under an adaptive net of (largest turn,
-        safety) bounds (:func:`_net`).
+        the two-objective projections bisected (:func:`_boundary`), the shortest paths of
+        the large homotopy classes under an adaptive net of (largest turn, safety) bounds
+        (:func:`_net`), and last six rounds of HMOBBPSO2's path moves from every point
+        (:func:`_polished`).
         ``refine=False`` gives the exact front of the uniform lattice.
     band
         With ``refine``, also put 2 * band + 1 lattice values per line at spacing h / band

@@ -39,11 +39,12 @@ __all__ = ["supports_path_moves", "path_moves", "shortcut", "pull", "random_path
 
 
 def supports_path_moves(problem: object) -> bool:
-    """True for a :class:`~pymoo_hmobbpso.PathPlanning` in the S-T frame (the moves assume
-    lines perpendicular to S-T at ``line_x``); False for a route frame and other problems."""
-    from pymoo_hmobbpso.problem import PathPlanning
+    """True for a :class:`~pymoo_hmobbpso.PathPlanning` (or its model, ``PathModel``) in the
+    S-T frame (the moves assume lines perpendicular to S-T at ``line_x``); False for a route
+    frame and other problems."""
+    from pymoo_hmobbpso.model import PathModel
 
-    return isinstance(problem, PathPlanning) and getattr(problem, "line_x", None) is not None
+    return isinstance(problem, PathModel) and getattr(problem, "line_x", None) is not None
 
 
 def _padded(X: np.ndarray) -> np.ndarray:
