@@ -5,13 +5,15 @@ repairs included) on the same seeds; HV ratio to the map's reference front
 (``benchmarks/reference.py``: provisional until ``PathPlanning.pareto_front`` exists, and
 then united with every front measured here), best-length gap to the encoded optimum,
 collision-free runs. Each row's p-value is a two-sided Wilcoxon rank-sum test of its HV
-ratios against the previous row's on the same map.
+ratios against the previous row's on the same map (with ``--against ROW``, against that
+row's, the first of ``--rows``).
 
     python benchmarks/ablation.py --seeds 30 --jobs 2 --json benchmarks/results/ablation.json
     python benchmarks/ablation.py --seeds 5 --maps cluttered --rows paper a100 uniform
     python benchmarks/ablation.py --seeds 10 --maps design --rows nrep smoothclear
     python benchmarks/ablation.py --seeds 8 --problems mw2 mw3 --rows nrep lead3g2 crowd
     python benchmarks/ablation.py --seeds 5 --maps slaloms --rows away unblock unblock10
+    python benchmarks/ablation.py --seeds 10 --rows hmobbpso2 moves2 --against hmobbpso2
 """
 
 from __future__ import annotations
@@ -184,6 +186,21 @@ ROWS: dict[str, tuple[str, dict | None]] = {
     "balance5": ("balanced descents in 0.05 of the moves", dict(balance_moves=0.05)),
     "p-balance5": ("planner-seeded, balanced descents in 0.05 of the moves",
                    dict(balance_moves=0.05, sampling="planner")),
+    # time against quality: less local search (issue 12's time goal)
+    "moves2": ("path moves 2 N instead of 4 N", dict(local_moves=2.0)),
+    "moves1": ("path moves N instead of 4 N", dict(local_moves=1.0)),
+    "nomoves": ("no path moves", dict(local_moves=0)),
+    "evshort": ("evened descents of at most 40-120 steps instead of 80-250",
+                dict(even_steps=(40, 120))),
+    "bal10": ("balanced descents of at most 10 iterations instead of 20",
+              dict(balance_steps=10)),
+    "p-moves2": ("planner-seeded, path moves 2 N", dict(local_moves=2.0, sampling="planner")),
+    "p-moves1": ("planner-seeded, path moves N", dict(local_moves=1.0, sampling="planner")),
+    "p-nomoves": ("planner-seeded, no path moves", dict(local_moves=0, sampling="planner")),
+    "p-evshort": ("planner-seeded, evened descents of at most 40-120 steps",
+                  dict(even_steps=(40, 120), sampling="planner")),
+    "p-bal10": ("planner-seeded, balanced descents of at most 10 iterations",
+                dict(balance_steps=10, sampling="planner")),
     # tried and dropped
     "awayonly": ("bottleneck moves instead of moves toward interval centres",
                  {**EASE, "clear_moves": 0.0, "unblock_moves": 0.0}),
@@ -205,6 +222,10 @@ FINER_ROWS = ("hv", "epower", "esteps", "fine", "p-hv", "p-epower", "p-esteps", 
 #: the balanced descents from the finer moves, and what was tried on the way
 BALANCE_ROWS = ("fine", "hmobbpso2", "balance5", "guard", "tilt", "guardbal", "p-fine",
                 "p-hmobbpso2", "p-balance5", "p-guard", "p-tilt", "p-guardbal")
+#: less local search for less time: each against HMOBBPSO2 (``--against hmobbpso2`` and
+#: ``--against p-hmobbpso2``, one table each)
+SPEED_ROWS = ("hmobbpso2", "moves2", "moves1", "nomoves", "evshort", "bal10")
+P_SPEED_ROWS = tuple(f"p-{row}" for row in SPEED_ROWS)
 #: the design slaloms of the unblocking moves (benchmarks/mapgen.py, never held out)
 SLALOMS = ["slalom-101"] + [f"slalom-{s}" for s in range(104, 113)]
 #: the update's rows, from HMOBBPSO2 before issue 12 (maps and MW problems)
@@ -306,7 +327,7 @@ def repair_stats(name: str, seed: int, n_eval: int = 10000) -> dict:
     return stats
 
 
-def summarise(runs, maps, rows):
+def summarise(runs, maps, rows, against: str | None = None):
     from pymoo_hmobbpso.planners import shortest_encoded_path
 
     problems = {m: map_problem(m) for m in maps}
@@ -317,7 +338,7 @@ def summarise(runs, maps, rows):
            for m in maps}
     table = []
     for m in maps:
-        prev = None
+        prev = base = None
         for row in rows:
             rs = [r for r in runs if r["map"] == m and r["row"] == row]
             if not rs:
@@ -326,6 +347,8 @@ def summarise(runs, maps, rows):
             hv = np.array([refs[m].hv_ratio(F) for F in Fs])
             gaps = [length_gap(F, opt[m]) for F in Fs if len(F)]
             p = float(ranksums(hv, prev).pvalue) if prev is not None else float("nan")
+            if against == row:
+                base = hv
             table.append({
                 "map": m, "row": row, "label": ROWS[row][0], "n": len(rs),
                 "feasible": sum(len(F) > 0 for F in Fs), "hv": float(np.median(hv)),
@@ -336,12 +359,13 @@ def summarise(runs, maps, rows):
                 "wall": float(np.median([r["wall"] for r in rs])),
                 "reference": refs[m].label,
             })
-            prev = hv
+            prev = base if against is not None else hv
     return table
 
 
-def print_table(table):
-    print("| map | row | feasible | HV ratio median | p vs previous row | length gap median "
+def print_table(table, against: str | None = None):
+    vs = "previous row" if against is None else ROWS[against][0]
+    print(f"| map | row | feasible | HV ratio median | p vs {vs} | length gap median "
           "| front size | n_eval | s/run |")
     print("|---|---|---|---|---|---|---|---|---|")
     for t in table:
@@ -362,6 +386,9 @@ def main():
     ap.add_argument("--json", type=Path)
     ap.add_argument("--log", type=Path, help="append every run here as it ends (JSON lines)")
     ap.add_argument("--from-log", action="store_true", help="summarise --log, run nothing")
+    ap.add_argument("--against", choices=list(ROWS),
+                    help="p-values against this row (the first of --rows) instead of the "
+                         "previous row")
     ap.add_argument("--problems", nargs="+",
                     help="pymoo problems instead of the maps: median IGD per row")
     ap.add_argument("--repair-stats", action="store_true",
@@ -403,8 +430,10 @@ def main():
                 and args.seed_start <= r["seed"] < args.seed_start + args.seeds]
     else:
         runs = run_logged(run_one, tasks, args.jobs, args.log)
-    table = summarise(runs, args.maps, args.rows)
-    print_table(table)
+    if args.against is not None and args.rows[0] != args.against:
+        ap.error("--against names the first of --rows")
+    table = summarise(runs, args.maps, args.rows, args.against)
+    print_table(table, args.against)
     print(f"\n{len(runs)} runs in {time.perf_counter() - t0:.0f} s; reference: "
           f"{table[0]['reference'] if table else '-'}")
     if args.json:

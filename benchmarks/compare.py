@@ -229,8 +229,50 @@ def print_pymoo(rows):
               f"{r['feasible_hmobbpso2']}/{r['n']} | {r['wall_ratio']:.2f} |")
 
 
+#: HMOBBPSO2's parts timed by ``--part timing``: (column, module, attribute); the path
+#: moves include the balanced descents and the evened turns
+PARTS = (("path moves", "pymoo_hmobbpso.swarm.hmobbpso2", "path_moves"),
+         ("balanced descents", "pymoo_hmobbpso.swarm.pathmoves", "balanced_descents"),
+         ("evened turns", "pymoo_hmobbpso.swarm.pathmoves", "evened_turns"),
+         ("archives", "pymoo_hmobbpso.swarm.hmobbpso2", "HMOBBPSO2._update_archives"))
+
+
+class _Parts:
+    """CPU seconds inside the functions of :data:`PARTS` while in the ``with`` block (each
+    wrapped, then restored; the runs are otherwise unchanged)."""
+
+    def __enter__(self):
+        import importlib
+
+        self.cpu = {name: 0.0 for name, _, _ in PARTS}
+        self._undo = []
+        for name, module, attr in PARTS:
+            owner = importlib.import_module(module)
+            *path, leaf = attr.split(".")
+            for a in path:
+                owner = getattr(owner, a)
+            inner = getattr(owner, leaf)
+            setattr(owner, leaf, self._timed(name, inner))
+            self._undo.append((owner, leaf, inner))
+        return self
+
+    def _timed(self, name, inner):
+        def timed(*args, **kwargs):
+            c = time.process_time()
+            try:
+                return inner(*args, **kwargs)
+            finally:
+                self.cpu[name] += time.process_time() - c
+        return timed
+
+    def __exit__(self, *exc):
+        for owner, leaf, inner in reversed(self._undo):
+            setattr(owner, leaf, inner)
+
+
 def timing(names, seeds, n_eval):
-    """CPU seconds per run (one process, interleaved) and the share inside the evaluations."""
+    """CPU seconds per run (one process, interleaved) and the share inside the evaluations;
+    then where HMOBBPSO2's time goes (the same runs again, with its parts timed)."""
     print("| map | algorithm | CPU s/run | CPU s in the evaluations | ratio | CPU / NSGA-II's |")
     print("|---|---|---|---|---|---|")
     for name in names:
@@ -242,6 +284,25 @@ def timing(names, seeds, n_eval):
             k = np.median([r["kernel_cpu"] for r in rs])
             print(f"| {name} | {LABELS[a]} | {cpu:.3f} | {k:.3f} | {cpu / k:.1f} "
                   f"| {cpu / base:.2f} |", flush=True)
+    cols = [name for name, _, _ in PARTS]
+    print("\nHMOBBPSO2, CPU s per run (mean of the seeds; the path moves include the "
+          "balanced descents and the evened turns):\n")
+    print("| map | run | evaluations | " + " | ".join(cols) + " | the rest |")
+    print("|---|" + "---|" * (len(cols) + 3))
+    for name in names:
+        total, kernel, parts = 0.0, 0.0, dict.fromkeys(cols, 0.0)
+        for s in range(1, seeds + 1):
+            with _Parts() as timer:
+                r = run_one(("maps", name, "hmobbpso2", s, n_eval))
+            total += r["cpu"] / seeds
+            kernel += r["kernel_cpu"] / seeds
+            for c in cols:
+                parts[c] += timer.cpu[c] / seeds
+        # the evaluations happen outside the moves and the archives (after the moves)
+        rest = total - kernel - parts["path moves"] - parts["archives"]
+        print(f"| {name} | {total:.3f} | {kernel:.3f} | "
+              + " | ".join(f"{parts[c]:.3f}" for c in cols) + f" | {rest:.3f} |",
+              flush=True)
 
 
 def main():

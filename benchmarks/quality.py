@@ -366,7 +366,8 @@ def main() -> None:
                          "lattice_points": ref.lattice_points, "seconds": ref.seconds,
                          "epsilon": additive_epsilon(ref.F, union)})
     text = tables(all_bounds, refs, rows, args.evals, args.seeds)
-    text += (f"\n\nruns {t_runs:.0f} s, total {time.perf_counter() - t_all:.0f} s on "
+    how = f"runs read from {Path(args.log).name}" if args.from_log else f"runs {t_runs:.0f} s"
+    text += (f"\n\n{how}, total {time.perf_counter() - t_all:.0f} s on "
              f"{os.cpu_count()} CPUs, {args.jobs} job(s)")
     print(text)
     out = Path(args.out)
