@@ -521,6 +521,14 @@ def _merged(F: np.ndarray, Fn: np.ndarray) -> np.ndarray:
     return keep[np.lexsort(np.vstack([F, Fn])[keep].T[::-1])]
 
 
+def _with_points(X: np.ndarray, F: np.ndarray, Xn: np.ndarray,
+                 Fn: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The front (X, F; an output of :func:`_non_dominated`) with the points (Xn, Fn)
+    merged in by :func:`_merged`."""
+    keep = _merged(F, Fn)
+    return np.vstack([X, Xn])[keep], np.vstack([F, Fn])[keep]
+
+
 def _evaluate(problem: PathModel, X: np.ndarray):
     out = problem.evaluate(X, return_as_dictionary=True)
     return out["F"], out["G"][:, 0] <= 0
@@ -733,8 +741,7 @@ def _with_refined(problem: PathModel, X: np.ndarray, F: np.ndarray, jobs: list):
         return X, F, 0
     Xn = np.asarray(new)
     Fn, ok = _evaluate(problem, Xn)
-    keep = _merged(F, Fn[ok])
-    return np.vstack([X, Xn[ok]])[keep], np.vstack([F, Fn[ok]])[keep], len(new)
+    return (*_with_points(X, F, Xn[ok], Fn[ok]), len(new))
 
 
 def _boundary(problem: PathModel, X: np.ndarray, F: np.ndarray, tau: float = BOUNDARY_STEP,
@@ -920,8 +927,7 @@ def _net(problem: PathModel, X: np.ndarray, F: np.ndarray, h: float = NET_STEP,
     new = np.arange(len(X), pool.n)
     if not len(new):
         return X, F
-    keep = _merged(F, pool.F[new])
-    return np.vstack([X, pool.X[new]])[keep], np.vstack([F, pool.F[new]])[keep]
+    return _with_points(X, F, pool.X[new], pool.F[new])
 
 
 def _polished(problem: PathModel, X: np.ndarray, F: np.ndarray,
@@ -935,7 +941,7 @@ def _polished(problem: PathModel, X: np.ndarray, F: np.ndarray,
     points that every refinement above misses: smoothest paths at a clearance that turn
     as much at several waypoints and keep that clearance at several segments (a minimax
     optimum SLSQP's smooth stand-ins only near). A move kept must be collision-free and
-    not weakly dominated by its own start; the merge is :func:`_merged`. Nothing is done
+    not weakly dominated by its own start; the merge is :func:`_with_points`. Nothing is done
     where the moves do not apply (a problem without lines perpendicular to S-T).
     """
     from pymoo_hmobbpso.swarm.pathmoves import free_intervals, path_moves, supports_path_moves
@@ -951,8 +957,7 @@ def _polished(problem: PathModel, X: np.ndarray, F: np.ndarray,
                           even_power=(16, 256), away_fine=1.0, balance=0.1)
         Fy, ok = _evaluate(problem, Y)
         ok &= ~np.all(F <= Fy, axis=1)  # weakly dominated by its start: no gain
-        keep = _merged(F, Fy[ok])
-        X, F = np.vstack([X, Y[ok]])[keep], np.vstack([F, Fy[ok]])[keep]
+        X, F = _with_points(X, F, Y[ok], Fy[ok])
     return X, F
 
 
@@ -980,9 +985,7 @@ def _compute(problem: PathModel, objectives: tuple[str, ...], K: int,
         keep = _non_dominated(F[:, cols])
         X, F = X[keep], F[keep]
         if len(objectives) == 3:
-            Xe, Fe = _extended(problem, X, F)
-            keep = _merged(F, Fe)
-            X, F = np.vstack([X, Xe])[keep], np.vstack([F, Fe])[keep]
+            X, F = _with_points(X, F, *_extended(problem, X, F))
         Xi, Fi = _interpolated(problem, X, F, cols)
         keep = _non_dominated(np.vstack([F, Fi])[:, cols])
         X, F = np.vstack([X, Xi])[keep], np.vstack([F, Fi])[keep]
