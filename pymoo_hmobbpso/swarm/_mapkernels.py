@@ -71,6 +71,16 @@ def bottlenecks(Y, xs, origin, target, u, normal, tie, h, verts, offsets, owner,
 
 
 @cached_njit(nogil=True, inline="always")
+def _end_shifted(probe, W, s, e, v, normal):  # pragma: no cover - compiled
+    """``probe`` (2, 2) = segment s of the waypoints W, its end e (0 or 1) shifted by v
+    along ``normal``: what a clearance probe of one end measures."""
+    for e2 in range(2):
+        ve = v if e2 == e else 0.0
+        for c in range(2):
+            probe[e2, c] = W[s + e2, c] + ve * normal[c]
+
+
+@cached_njit(nogil=True, inline="always")
 def _room(y, k, start, ivlo, ivhi, up, h):  # pragma: no cover - compiled
     """The room a waypoint at ``y`` has up (or down) to the end of its free interval
     ``k`` (among the line's, from ``start``); ``h`` on an obstacle (k = -1)."""
@@ -109,10 +119,7 @@ def away(Y, xs, origin, target, u, normal, tie, share, tilt, h, K, ivlo, ivhi, i
             for e in range(2):
                 grad[e] = 0.0
                 for sgn in (1.0, -1.0):
-                    for e2 in range(2):
-                        v = sgn * h if e2 == e else 0.0
-                        for c in range(2):
-                            probe[e2, c] = W[k + e2, c] + v * normal[c]
+                    _end_shifted(probe, W, k, e, sgn * h, normal)
                     _, d = _polyline_cv_dist(probe, verts, offsets, owner, bbox, tol, walls,
                                              use_walls, True, use_index, nbox, child, lo, hi,
                                              perm, nown, slack, stamp, sid)
@@ -275,10 +282,7 @@ def balanced(Y, L, H, dx, xs, origin, target, u, normal, T, C, k, power, h, vert
                 for e in range(2):
                     vals[e] = 0.0
                     if 0 <= s - 1 + e < m:  # a forward difference: d, then the end shifted
-                        for e2 in range(2):
-                            v = h if e2 == e else 0.0
-                            for q in range(2):
-                                probe[e2, q] = W[s + e2, q] + v * normal[q]
+                        _end_shifted(probe, W, s, e, h, normal)
                         cv, dd = _polyline_cv_dist(probe, verts, offsets, owner, bbox, tol,
                                                    walls, use_walls, True, use_index, nbox,
                                                    child, lo, hi, perm, nown, slack, stamp,
